@@ -1,0 +1,59 @@
+"""`airblast <stage>`: one subcommand per pipeline stage, each a thin layer that
+parses arguments, validates the scene and calls one library function.
+
+Stage modules register themselves in ``STAGES`` as ``name -> "module:function"``;
+the module's ``add_arguments(parser)`` declares its options and the function
+receives the parsed namespace. Modules are imported lazily so ``airblast --help``
+stays fast and a stage's heavy dependencies load only when it runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+#: subcommand -> (module, one-line help)
+STAGES: dict[str, tuple[str, str]] = {
+    "solve": ("pipeline.stages.solve_cmd", "run the SPH solver on a scene into a run directory"),
+    "validate": ("pipeline.validation.cli", "run a named validation case and write result.json"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="airblast", description=(
+        "airblast: CAD of a spray nozzle -> multiphase SPH simulation -> spray statistics. "
+        "Each subcommand is one pipeline stage reading and writing files."))
+    p.add_argument("--threads", type=int, default=None,
+                   help="Numba threads (default: all cores, or NUMBA_NUM_THREADS)")
+    sub = p.add_subparsers(dest="stage", metavar="STAGE")
+    for name, (module, help_) in STAGES.items():
+        sp = sub.add_parser(name, help=help_, description=help_)
+        mod = importlib.import_module(module)
+        mod.add_arguments(sp)
+        sp.set_defaults(_module=module)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.stage is None:
+        parser.print_help()
+        return 2
+    if args.threads:
+        os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
+        import numba
+        numba.set_num_threads(args.threads)
+    from .scene import SceneError
+    mod = importlib.import_module(args._module)
+    try:
+        return int(mod.run(args) or 0)
+    except SceneError as e:
+        print(f"airblast {args.stage}: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,241 @@
+"""Scene files: one schema (pydantic), SI units, validated before any work starts.
+
+Every key has a description, a unit, a default (the paper's where it gives one)
+and a range; unknown keys are refused. ``extends: other.yaml`` merges a base scene
+(paths relative to the file). Errors name the file, the key and what was expected.
+"""
+
+from __future__ import annotations
+
+import copy
+from functools import partial
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
+                      field_validator, model_validator)
+
+from .units import to_si
+
+CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run; the message says where and how to fix it."""
+
+
+def _q(dimension: str):
+    return BeforeValidator(partial(to_si, dimension=dimension))
+
+
+Length = Annotated[float, _q("length")]
+Velocity = Annotated[float, _q("velocity")]
+Density = Annotated[float, _q("density")]
+Viscosity = Annotated[float, _q("viscosity")]
+Pressure = Annotated[float, _q("pressure")]
+SurfaceTension = Annotated[float, _q("surface_tension")]
+Time = Annotated[float, _q("time")]
+Acceleration = Annotated[float, _q("acceleration")]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+#: The paper's materials (section 5). mu_l: the paper prints "0.2 uPa s"; 0.2 Pa s
+#: is what gives its Oh = 1.01 (eq 14 with D_h,l = 1 mm), so that is used.
+PHASE_PRESETS = {
+    "paper_gas": dict(rho0=13.2, mu=18.61e-6, gamma=1.0, c=340.0, sigma=0.0),
+    "paper_liquid": dict(rho0=1233.0, mu=0.2, gamma=7.0, c=340.0, sigma=0.0636),
+}
+
+
+class Phase(Strict):
+    name: str = Field(description="phase name, referred to by inlets and initial conditions")
+    rho0: Density = Field(gt=0, description="reference density of eq 7 [kg/m^3]")
+    mu: Viscosity = Field(ge=0, description="dynamic viscosity [Pa s]")
+    gamma: float = Field(ge=1.0, le=10.0, description="polytropic ratio of the Cole EOS, eq 7 (gas 1, liquid 7)")
+    c: Velocity = Field(340.0, gt=0, description="artificial speed of sound of eq 7 [m/s]")
+    p_back: Pressure = Field(0.0, description="background pressure of eq 7 [Pa]")
+    sigma: SurfaceTension = Field(0.0, ge=0, description="surface tension against the other phases [N/m]")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data):
+        if isinstance(data, dict) and "preset" in data:
+            data = dict(data)
+            name = data.pop("preset")
+            if name not in PHASE_PRESETS:
+                raise ValueError(f"unknown preset {name!r}; known: {sorted(PHASE_PRESETS)}")
+            data = {**PHASE_PRESETS[name], **data}
+        return data
+
+
+class Domain(Strict):
+    lo: list[Length] = Field(description="lower corner of the domain box [m]")
+    hi: list[Length] = Field(description="upper corner of the domain box [m]")
+    periodic: list[bool] = Field(description="periodicity per axis")
+
+
+class Shifting(Strict):
+    """Particle shifting of Sun et al. (2017), delta+-SPH, eq. (23) there:
+    dr_a = -C1 Ma R^2 sum_b [1 + A (W_ab / W(dx))^n] grad W_ab V_b."""
+
+    enabled: bool = Field(False, description="switch particle shifting on")
+    A: float = Field(0.2, ge=0, le=1, description="tensile-correction weight R of Sun 2017 (0.2)")
+    n: int = Field(4, ge=1, le=8, description="tensile-correction exponent of Sun 2017 (4)")
+    max_displacement: float = Field(0.1, gt=0, le=0.5, description="cap on |dr| per step [dx]")
+    velocity_correction: bool = Field(True, description="Taylor-correct v by grad(v).dr after a shift")
+
+
+class Physics(Strict):
+    viscosity: bool = Field(True, description="Cleary viscous force, eq 5b with Szewc mean viscosity eq 6")
+    surface_tension: bool = Field(False, description="CSF surface tension, eq 5d")
+    gravity: list[Acceleration] | None = Field(None, description="body acceleration vector [m/s^2], null = off")
+    shifting: Shifting = Field(default_factory=Shifting)
+
+
+class TimeControl(Strict):
+    t_end: Time = Field(gt=0, description="physical end time [s]")
+    output_interval: Time = Field(gt=0, description="time between snapshots [s]")
+    C1: float = Field(0.5, gt=0, le=1, description="convective (CFL) coefficient of eq 9")
+    C2: float = Field(0.25, gt=0, le=1, description="viscous coefficient of eq 9")
+    C3: float = Field(0.25, gt=0, le=1, description="surface-tension coefficient of eq 9")
+    C4: float = Field(0.5, gt=0, le=1, description="acceleration coefficient of eq 9")
+    dt_fixed: Time | None = Field(None, gt=0, description="fixed time step [s] instead of eq 9 (benchmarks)")
+    dt_collapse: float = Field(1e-4, gt=0, lt=1,
+                               description="stop when dt falls below this fraction of the initial dt")
+
+
+class Output(Strict):
+    fields: list[str] = Field(default_factory=list, description="extra per-particle fields to write (e.g. a)")
+    checkpoint_every: int = Field(500, ge=1, description="steps between checkpoints")
+    keep_checkpoints: int = Field(2, ge=1, description="checkpoints kept on disk")
+    sort_every: int = Field(20, ge=1, description="steps between cell-order locality sorts")
+
+
+class VelocityField(Strict):
+    profile: Literal["zero", "taylor_green", "shear_wave"] = Field(
+        "zero", description="analytic initial velocity: taylor_green (2D), shear_wave u_x = U sin(2 pi z / L)")
+    U: Velocity = Field(1.0, description="velocity scale [m/s]")
+    pressure: bool = Field(True, description="start from the flow's exact pressure (taylor_green), set "
+                           "through the particle masses so that summation density and eq 7 give it")
+
+
+class Initial(Strict):
+    fill: Literal["box", "file"] = Field("box", description="box: cell-centred lattice filling the domain; file: particle file")
+    path: str | None = Field(None, description="particle file (data layout) when fill = file")
+    phase: str | None = Field(None, description="phase of the lattice particles (default: the first phase)")
+    velocity: VelocityField = Field(default_factory=VelocityField)
+    perturb: float = Field(0.0, ge=0, lt=0.5, description="random lattice perturbation [dx], seeded")
+    seed: int = Field(0, description="seed of the perturbation")
+
+
+class Scene(Strict):
+    name: str = Field(description="scene name (used for output names)")
+    dim: Literal[2, 3] = Field(description="spatial dimension")
+    kernel: Literal["quintic"] = Field("quintic", description="smoothing kernel (eq 2)")
+    dx: Length = Field(gt=0, description="initial particle spacing [m]")
+    h_over_dx: float = Field(1.0, ge=0.5, le=3.0, description="smoothing length h / dx (paper: 1.0)")
+    domain: Domain
+    phases: list[Phase] = Field(min_length=1)
+    physics: Physics = Field(default_factory=Physics)
+    time: TimeControl
+    output: Output = Field(default_factory=Output)
+    initial: Initial = Field(default_factory=Initial)
+
+    @field_validator("phases")
+    @classmethod
+    def _unique_phases(cls, v):
+        names = [p.name for p in v]
+        if len(set(names)) != len(names):
+            raise ValueError(f"phase names must be unique, got {names}")
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        d = self.dim
+        for key in ("lo", "hi", "periodic"):
+            if len(getattr(self.domain, key)) != d:
+                raise ValueError(f"domain.{key} needs {d} entries for dim = {d}")
+        for k in range(d):
+            if self.domain.hi[k] <= self.domain.lo[k]:
+                raise ValueError(f"domain.hi[{k}] must exceed domain.lo[{k}]")
+        if self.physics.gravity is not None and len(self.physics.gravity) != d:
+            raise ValueError(f"physics.gravity needs {d} entries for dim = {d}")
+        if self.initial.fill == "file" and not self.initial.path:
+            raise ValueError("initial.path is required when initial.fill = file")
+        names = [p.name for p in self.phases]
+        if self.initial.phase is not None and self.initial.phase not in names:
+            raise ValueError(f"initial.phase {self.initial.phase!r} is not one of the phases {names}")
+        if self.physics.surface_tension and not any(p.sigma > 0 for p in self.phases):
+            raise ValueError("physics.surface_tension is on but no phase has sigma > 0")
+        if self.time.output_interval > self.time.t_end:
+            raise ValueError("time.output_interval exceeds time.t_end")
+        return self
+
+    @property
+    def h(self) -> float:
+        return self.h_over_dx * self.dx
+
+    def phase_index(self, name: str | None) -> int:
+        return 0 if name is None else [p.name for p in self.phases].index(name)
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
+
+
+def _deep_merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _deep_merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def _read_raw(path: Path, seen: tuple = ()) -> dict:
+    if path in seen:
+        raise SceneError(f"{path}: 'extends' forms a cycle")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise SceneError(f"scene file {path} does not exist") from None
+    except yaml.YAMLError as e:
+        raise SceneError(f"{path}: not valid YAML: {e}") from None
+    if not isinstance(raw, dict):
+        raise SceneError(f"{path}: a scene must be a mapping of keys, got {type(raw).__name__}")
+    base = raw.pop("extends", None)
+    if base is not None:
+        raw = _deep_merge(_read_raw((path.parent / base).resolve(), seen + (path,)), raw)
+    return raw
+
+
+def _describe(err: dict) -> str:
+    loc = ".".join(str(p) if not isinstance(p, int) else f"[{p}]" for p in err["loc"]).replace(".[", "[")
+    typ, msg = err["type"], err["msg"]
+    if typ == "extra_forbidden":
+        return f"key '{loc}': unknown key (remove it or check its spelling)"
+    if typ == "missing":
+        return f"key '{loc}': required key is missing"
+    got = err.get("input")
+    got = "" if isinstance(got, dict) else f" (got {got!r})"
+    return f"key '{loc}': {msg.removeprefix('Value error, ')}{got}"
+
+
+def parse_scene(data: dict, source: str = "<scene>", overrides: dict | None = None) -> Scene:
+    if overrides:
+        data = _deep_merge(data, overrides)
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as e:
+        lines = [_describe(err) for err in e.errors()]
+        raise SceneError(f"{source}: invalid scene\n  " + "\n  ".join(lines)) from None
+
+
+def load_scene(path: str | Path, overrides: dict | None = None) -> Scene:
+    """Read, merge ``extends``, apply ``overrides`` and validate a scene file."""
+    path = Path(path).resolve()
+    return parse_scene(_read_raw(path), str(path), overrides)

@@ -1,0 +1,75 @@
+"""Predictor-corrector time integration of eq 4 (kick-drift-kick form).
+
+    predictor: v* = v^n + dt/2 a^n,   x^{n+1} = x^n + dt v*
+    evaluate:  a^{n+1} = a(x^{n+1}, v* + dt/2 a^n)          (one evaluation per step)
+    corrector: v^{n+1} = v* + dt/2 a^{n+1}
+
+Second order and time-reversible for conservative forces (Verlet); the viscous
+term sees the predicted end-of-step velocity. Only fluid particles move.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .particles import ParticleSet
+from .scheme import Evaluation, Scheme
+from .terms.shifting import apply_shift
+
+
+@nb.njit(cache=True, parallel=True)
+def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
+    n, dim = x.shape
+    for i in nb.prange(n):
+        for k in range(dim):
+            if kind[i] == 0:
+                v[i, k] += 0.5 * dt * a[i, k]
+                x[i, k] += dt * v[i, k]
+                if periodic[k]:
+                    x[i, k] = lo[k] + (x[i, k] - lo[k]) % length[k]
+            v_eval[i, k] = v[i, k] + 0.5 * dt * a[i, k] if kind[i] == 0 else v[i, k]
+
+
+@nb.njit(cache=True, parallel=True)
+def _correct(v, a, kind, dt):
+    n, dim = v.shape
+    for i in nb.prange(n):
+        if kind[i] == 0:
+            for k in range(dim):
+                v[i, k] += 0.5 * dt * a[i, k]
+
+
+class PredictorCorrector:
+    def __init__(self, scheme: Scheme):
+        self.scheme = scheme
+
+    def start(self, ps: ParticleSet) -> Evaluation:
+        """Initial evaluation (t = 0): density, pressure, a^0."""
+        return self.scheme.evaluate(ps, ps.v)
+
+    def step(self, ps: ParticleSet, dt: float) -> Evaluation:
+        cfg = self.scheme.cfg
+        box = cfg.box
+        a = ps.extra["a"]
+        v_eval = np.empty_like(ps.v)
+        _predict(ps.x, ps.v, a, ps.kind, dt, box.lo, box.length, box.periodic, v_eval)
+        ev = self.scheme.evaluate(ps, v_eval)
+        _correct(ps.v, ps.extra["a"], ps.kind, dt)
+        if cfg.shifting is not None:
+            self._shift(ps, ev, dt)
+        return ev
+
+    def _shift(self, ps: ParticleSet, ev: Evaluation, dt: float) -> None:
+        """Sun et al. 2017 shifting with CFL = C1 and Ma = max|u| / c (see terms.shifting)."""
+        cfg = self.scheme.cfg
+        fluid = ps.kind == 0
+        umax = float(np.sqrt((ps.v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
+        ma = umax / float(cfg.phases.c.max())
+        coeff = cfg.C[0] * ma * self.scheme.radius**2
+        cap = cfg.shifting.max_displacement * cfg.dx
+        apply_shift(ps.x, ps.v, ps.kind, ev.gradc, ev.gradv, coeff, cap,
+                    cfg.shifting.velocity_correction)
+        box = cfg.box
+        for k in np.nonzero(box.periodic)[0]:
+            ps.x[:, k] = box.lo[k] + (ps.x[:, k] - box.lo[k]) % box.length[k]

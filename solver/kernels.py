@@ -1,0 +1,74 @@
+"""SPH smoothing kernels: W(r, h) and dW/dr, selected by name.
+
+Only the quintic spline of the paper is provided for now; a kernel is a pair of
+``@njit`` functions plus its support radius in units of h, so others (Wendland)
+can be added beside it without touching the physics terms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+
+#: Quintic-spline normalisation sigma_d / h^d (Morris 1997, support 3h).
+#: 3D: 1/(120 pi) as in the paper's eq 2; 2D: 7/(478 pi); 1D: 1/120.
+QUINTIC_NORM = {1: 1.0 / 120.0, 2: 7.0 / (478.0 * math.pi), 3: 1.0 / (120.0 * math.pi)}
+
+
+@nb.njit(cache=True, inline="always")
+def quintic_w(r, h, norm):
+    """Quintic spline W(r, h), paper eq 2; ``norm`` = sigma_d / h^d."""
+    q = r / h
+    if q >= 3.0:
+        return 0.0
+    t3 = 3.0 - q
+    w = t3 * t3 * t3 * t3 * t3
+    if q < 2.0:
+        t2 = 2.0 - q
+        w -= 6.0 * t2 * t2 * t2 * t2 * t2
+        if q < 1.0:
+            t1 = 1.0 - q
+            w += 15.0 * t1 * t1 * t1 * t1 * t1
+    return norm * w
+
+
+@nb.njit(cache=True, inline="always")
+def quintic_dw(r, h, norm):
+    """dW/dr of the quintic spline (eq 2), <= 0; ``norm`` = sigma_d / h^d."""
+    q = r / h
+    if q >= 3.0:
+        return 0.0
+    t3 = 3.0 - q
+    d = -5.0 * t3 * t3 * t3 * t3
+    if q < 2.0:
+        t2 = 2.0 - q
+        d += 30.0 * t2 * t2 * t2 * t2
+        if q < 1.0:
+            t1 = 1.0 - q
+            d -= 75.0 * t1 * t1 * t1 * t1
+    return norm * d / h
+
+
+@dataclass(frozen=True)
+class Kernel:
+    name: str
+    support: float  # radius of the sphere of influence in units of h (R = support * h)
+    w: object
+    dw: object
+    norms: dict
+
+    def norm(self, dim: int, h: float) -> float:
+        """sigma_d / h^d, the factor passed to ``w`` and ``dw``."""
+        return self.norms[dim] / h**dim
+
+
+KERNELS = {"quintic": Kernel("quintic", 3.0, quintic_w, quintic_dw, QUINTIC_NORM)}
+
+
+def get_kernel(name: str) -> Kernel:
+    try:
+        return KERNELS[name]
+    except KeyError:
+        raise ValueError(f"unknown kernel {name!r}; known: {sorted(KERNELS)}") from None

@@ -1,0 +1,194 @@
+"""The solver loop: steps, outputs, checkpoints, progress and health checks.
+
+A run that goes non-finite or whose dt collapses stops with :class:`SolverDiverged`
+naming the step and the criterion; it writes the failing state to
+``RUNDIR/failed_<step>.h5`` (ParaView-readable) and keeps the last good checkpoint.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import sys
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .config import SolverConfig
+from .integrator import PredictorCorrector
+from .io import (atomic_path, latest_checkpoint, read_checkpoint, snapshot_path, write_checkpoint,
+                 write_snapshot, write_text_atomic, write_xdmf)
+from .neighbours import cell_order
+from .particles import Kind, ParticleSet
+from .scheme import Scheme
+
+
+class SolverDiverged(RuntimeError):
+    pass
+
+
+@dataclass
+class RunStats:
+    n_particles: int
+    n_steps: int
+    wall_s: float
+    first_step_s: float  # includes JIT compilation when the cache is cold
+    particle_steps: int
+    pair_evaluations: int
+
+    @property
+    def particle_steps_per_s(self) -> float:
+        return self.particle_steps / self.wall_s if self.wall_s > 0 else 0.0
+
+    @property
+    def pairs_per_s(self) -> float:
+        return self.pair_evaluations / self.wall_s if self.wall_s > 0 else 0.0
+
+
+class Progress:
+    """A status line: on a TTY redrawn in place, otherwise a line every few seconds."""
+
+    def __init__(self, t_end: float, enabled: bool = True, stream=sys.stderr, every_s: float | None = None):
+        self.t_end, self.enabled, self.stream = t_end, enabled, stream
+        self.tty = stream.isatty()
+        self.every = every_s if every_s is not None else (0.5 if self.tty else 5.0)
+        self.t0 = _time.perf_counter()
+        self.last = -1e9
+
+    def update(self, step, t, dt, ps: ParticleSet, psteps: int, force: bool = False):
+        if not self.enabled:
+            return
+        now = _time.perf_counter()
+        if not force and now - self.last < self.every:
+            return
+        self.last = now
+        el = now - self.t0
+        rate = psteps / el if el > 0 else 0.0
+        frac = min(1.0, t / self.t_end)
+        eta = el * (1 - frac) / frac if frac > 0 else float("nan")
+        fl = ps.kind == Kind.FLUID
+        vmax = float(np.sqrt((ps.v[fl] ** 2).sum(1).max())) if fl.any() else 0.0
+        rmin, rmax = (float(ps.rho[fl].min()), float(ps.rho[fl].max())) if fl.any() else (0.0, 0.0)
+        msg = (f"step {step:8d}  t {t:.4e}/{self.t_end:.4e} ({100 * frac:5.1f}%)  dt {dt:.3e}  "
+               f"{rate:.3e} particle-steps/s  ETA {eta:7.1f}s  max|v| {vmax:.3e}  "
+               f"rho [{rmin:.5g}, {rmax:.5g}]  mass {ps.total_mass():.6e}")
+        if self.tty:
+            self.stream.write("\r" + msg[: 200])
+        else:
+            self.stream.write(msg + "\n")
+        self.stream.flush()
+
+    def close(self):
+        if self.enabled and self.tty:
+            self.stream.write("\n")
+
+
+def _health(ps: ParticleSet) -> str | None:
+    for name in ("x", "v", "rho", "p"):
+        if not np.isfinite(getattr(ps, name)).all():
+            return f"non-finite {name}"
+    return None
+
+
+def _sort(ps: ParticleSet, scheme: Scheme) -> None:
+    ps.reorder(cell_order(ps.x, scheme.cfg.box, scheme.radius))
+
+
+def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = False,
+        scene_yaml: str | None = None, progress: bool = True, max_steps: int | None = None) -> RunStats:
+    """Run from ``ps`` (or from the latest checkpoint with ``restart``) to ``cfg.t_end``.
+
+    ``max_steps`` stops early (for tests and smoke runs) after writing a checkpoint.
+    """
+    rundir = Path(rundir)
+    scheme = Scheme(cfg)
+    integ = PredictorCorrector(scheme)
+    ckpt_dir = rundir / "checkpoints"
+    eps = 1e-12 * cfg.t_end
+    if restart:
+        ck = latest_checkpoint(rundir)
+        if ck is None:
+            raise FileNotFoundError(f"{rundir}: --restart given but there is no checkpoint in {ckpt_dir}")
+        ps, state = read_checkpoint(ck)
+    else:
+        if ps is None:
+            raise ValueError("particles are required unless restarting")
+        for sub in ("snapshots", "checkpoints"):
+            if (rundir / sub).exists():
+                shutil.rmtree(rundir / sub)
+        (rundir / "snapshots").mkdir(parents=True, exist_ok=True)
+        for f in rundir.glob("failed_*.h5"):
+            f.unlink()
+        if scene_yaml is not None:
+            write_text_atomic(rundir / "scene.yaml", f"# airblast {__version__}\n" + scene_yaml)
+        _sort(ps, scheme)
+        ev = integ.start(ps)
+        dt, crit = scheme.dt(ev)
+        state = {"time": 0.0, "step": 0, "dt": dt, "dt0": dt, "out_index": 1}
+        write_snapshot(snapshot_path(rundir, 0), ps, time=0.0, step=0, dx=cfg.dx,
+                       extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
+        write_xdmf(rundir)
+        _checkpoint(rundir, ps, state, cfg)
+
+    prog = Progress(cfg.t_end, enabled=progress)
+    wall0 = _time.perf_counter()
+    first_step_s = 0.0
+    nsteps = psteps = pairs = 0
+    try:
+        while state["time"] < cfg.t_end - eps:
+            if max_steps is not None and nsteps >= max_steps:
+                break
+            t_out = min(state["out_index"] * cfg.output_interval, cfg.t_end)
+            dt = min(state["dt"], t_out - state["time"])
+            if state["step"] % cfg.sort_every == 0:
+                _sort(ps, scheme)
+            ts = _time.perf_counter()
+            ev = integ.step(ps, dt)
+            if nsteps == 0:
+                first_step_s = _time.perf_counter() - ts
+            state["step"] += 1
+            state["time"] += dt
+            nsteps += 1
+            psteps += ps.n
+            pairs += scheme.pairs_per_eval
+            dt_next, crit = scheme.dt(ev)
+            bad = _health(ps)
+            if bad is None and dt_next < cfg.dt_collapse * state["dt0"]:
+                bad = (f"time step collapsed to {dt_next:.3e} s (< {cfg.dt_collapse:g} x initial "
+                       f"{state['dt0']:.3e} s), limited by {crit}")
+            if bad is not None:
+                _fail(rundir, ps, state, cfg, bad)
+            state["dt"] = dt_next
+            if abs(state["time"] - t_out) <= eps:
+                state["time"] = t_out
+                write_snapshot(snapshot_path(rundir, state["step"]), ps, time=t_out, step=state["step"],
+                               dx=cfg.dx, extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
+                write_xdmf(rundir)
+                state["out_index"] += 1
+            if state["step"] % cfg.checkpoint_every == 0:
+                _checkpoint(rundir, ps, state, cfg)
+            prog.update(state["step"], state["time"], dt, ps, psteps)
+        _checkpoint(rundir, ps, state, cfg)
+    finally:
+        prog.close()
+    wall = _time.perf_counter() - wall0
+    return RunStats(ps.n, nsteps, wall, first_step_s, psteps, pairs)
+
+
+def _checkpoint(rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig) -> None:
+    d = rundir / "checkpoints"
+    write_checkpoint(d / f"ckpt_{state['step']:08d}.h5", ps, state)
+    old = sorted(d.glob("ckpt_*.h5"))[: -cfg.keep_checkpoints]
+    for f in old:
+        f.unlink()
+
+
+def _fail(rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig, why: str) -> None:
+    path = rundir / f"failed_{state['step']:08d}.h5"
+    write_snapshot(path, ps, time=state["time"], step=state["step"], dx=cfg.dx, extra_fields=("a",))
+    last = latest_checkpoint(rundir)
+    raise SolverDiverged(f"run diverged at step {state['step']} (t = {state['time']:.6e} s): {why}. "
+                         f"Failing state written to {path}; last good checkpoint: {last}")

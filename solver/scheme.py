@@ -1,0 +1,163 @@
+"""From the scene's physics switches to the ordered passes of one evaluation:
+
+    neighbour list -> summation density (eq 3) -> EOS (eq 7) -> forces (eq 5) -> dt (eq 9)
+
+The force pass is compiled per combination of switches: a term that is off is not
+in the compiled code (the flags are compile-time constants of the closure), so a
+scene without viscosity does no viscous work.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .config import SolverConfig
+from .kernels import get_kernel
+from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, min_image
+from .particles import Kind, ParticleSet
+from .terms.density import make_summation_density
+from .terms.eos import apply_eos
+from .terms.pressure import pressure_pair
+from .terms.shifting import shifting_weight
+from .terms.viscosity import cleary_pair, szewc_mean_viscosity
+from .timestep import eq9_limits, time_step
+
+_PASS_CACHE: dict = {}
+
+
+def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: bool):
+    """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v) / rho_a + g (eq 4),
+    and, with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`."""
+    key = (kernel_name, viscosity, gravity, shifting)
+    if key in _PASS_CACHE:
+        return _PASS_CACHE[key]
+    kern = get_kernel(kernel_name)
+    w, dw = kern.w, kern.dw
+    VISC, GRAV, SHIFT = viscosity, gravity, shifting
+
+    @nb.njit(cache=True, parallel=True, fastmath=False)
+    def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
+                   periodic, K, eta2, g, w_dx, shift_A, shift_n, acc, gradc, gradv):
+        n, dim = x.shape
+        for i in nb.prange(n):
+            if kind[i] != 0:
+                for k in range(dim):
+                    acc[i, k] = 0.0
+                continue
+            ai0 = 0.0
+            ai1 = 0.0
+            ai2 = 0.0
+            if SHIFT:
+                for k in range(dim):
+                    gradc[i, k] = 0.0
+                    for l in range(dim):
+                        gradv[i, l, k] = 0.0
+            nu_i = mu[phase[i]] / rho[i]
+            for jj in range(count[i]):
+                j = nbr[i, jj]
+                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
+                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
+                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                r2 = d0 * d0 + d1 * d1 + d2 * d2
+                r = math.sqrt(r2)
+                gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
+                s = pressure_pair(p[i], p[j], vol[j])
+                if VISC:
+                    u0 = v[i, 0] - v[j, 0]
+                    u1 = v[i, 1] - v[j, 1] if dim > 1 else 0.0
+                    u2 = v[i, 2] - v[j, 2] if dim > 2 else 0.0
+                    mu_ab = szewc_mean_viscosity(rho[i], rho[j], nu_i, mu[phase[j]] / rho[j])
+                    s += cleary_pair(K, vol[j], mu_ab, u0 * d0 + u1 * d1 + u2 * d2, r2, eta2)
+                s *= gw
+                ai0 += s * d0
+                ai1 += s * d1
+                ai2 += s * d2
+                if SHIFT:
+                    cw = vol[j] * gw * shifting_weight(w(r, h, norm), w_dx, shift_A, shift_n)
+                    gv = vol[j] * gw
+                    for k in range(dim):
+                        dk = d0 if k == 0 else (d1 if k == 1 else d2)
+                        gradc[i, k] += cw * dk
+                        for l in range(dim):
+                            gradv[i, l, k] += (v[j, l] - v[i, l]) * gv * dk
+            inv_rho = vol[i] / m[i]
+            acc[i, 0] = ai0 * inv_rho
+            if dim > 1:
+                acc[i, 1] = ai1 * inv_rho
+            if dim > 2:
+                acc[i, 2] = ai2 * inv_rho
+            if GRAV:
+                for k in range(dim):
+                    acc[i, k] += g[k]
+
+    _PASS_CACHE[key] = force_pass
+    return force_pass
+
+
+@dataclass
+class Evaluation:
+    """Outputs of one evaluation besides the particle fields it updates."""
+
+    nl: NeighbourList
+    dt_limits: np.ndarray
+    gradc: np.ndarray
+    gradv: np.ndarray
+
+
+class Scheme:
+    """The passes a :class:`SolverConfig` asks for, ready to evaluate a ParticleSet."""
+
+    def __init__(self, cfg: SolverConfig):
+        self.cfg = cfg
+        kern = get_kernel(cfg.kernel)
+        self.kernel = kern
+        self.radius = kern.support * cfg.h
+        self.norm = kern.norm(cfg.dim, cfg.h)
+        self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
+        self.density_pass = make_summation_density(kern.w)
+        self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity, cfg.gravity is not None,
+                                          cfg.shifting is not None)
+        self.K = 2.0 * (cfg.dim + 2)
+        self.eta2 = 0.01 * cfg.h**2
+        self.g = np.zeros(cfg.dim) if cfg.gravity is None else np.asarray(cfg.gravity, float)
+        self.w_dx = float(kern.w(cfg.dx, cfg.h, self.norm))
+        sh = cfg.shifting
+        self.shift_A = sh.A if sh else 0.0
+        self.shift_n = float(sh.n) if sh else 1.0
+        self.pairs_per_eval = 0
+
+    def neighbours(self, ps: ParticleSet) -> NeighbourList:
+        nl = build_neighbour_list(ps.x, self.cfg.box, self.radius, self.capacity)
+        self.capacity = max(self.capacity, nl.nbr.shape[1])
+        return nl
+
+    def evaluate(self, ps: ParticleSet, v_eval: np.ndarray) -> Evaluation:
+        """Density, pressure and accelerations (``ps.extra['a']``) at the current
+        positions, with velocities ``v_eval`` in the viscous term."""
+        cfg, ph = self.cfg, self.cfg.phases
+        nl = self.neighbours(ps)
+        box = cfg.box
+        self.density_pass(ps.x, ps.m, nl.nbr, nl.count, cfg.h, self.norm, box.length,
+                          box.periodic, ps.rho, ps.vol)
+        apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
+        acc = ps.extra.setdefault("a", np.zeros((ps.n, cfg.dim)))
+        shape_c = (ps.n, cfg.dim) if cfg.shifting else (0, cfg.dim)
+        gradc = np.empty(shape_c)
+        gradv = np.empty((shape_c[0], cfg.dim, cfg.dim))
+        self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
+                        nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
+                        self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, acc, gradc, gradv)
+        limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
+                            ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)
+        # pairs really evaluated: neighbour search candidates aside, density + force passes
+        self.pairs_per_eval = 2 * nl.n_pairs
+        return Evaluation(nl, limits, gradc, gradv)
+
+    def dt(self, ev: Evaluation) -> tuple[float, str]:
+        if self.cfg.dt_fixed is not None:
+            return self.cfg.dt_fixed, "fixed"
+        return time_step(ev.dt_limits)

@@ -1,0 +1,41 @@
+"""Equation of state (Cole 1965), paper eq 7, and the effective sound speed, eq 8."""
+
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, inline="always")
+def cole_pressure(rho, rho0, c, gamma, p_back):
+    """p = rho0 c^2 / gamma [(rho / rho0)^gamma - 1] + p_back  (eq 7).
+
+    gamma = 1 is the isothermal limit p = c^2 (rho - rho0) + p_back, used for the gas
+    so that c is the real speed of sound (eq 8).
+    """
+    if gamma == 1.0:
+        return c * c * (rho - rho0) + p_back
+    return rho0 * c * c / gamma * ((rho / rho0) ** gamma - 1.0) + p_back
+
+
+@nb.njit(cache=True, inline="always")
+def effective_sound_speed(rho, rho0, c, gamma):
+    """c_eff = sqrt(dp/drho) = c sqrt((rho / rho0)^(gamma - 1))  (eq 8)."""
+    if gamma == 1.0:
+        return c
+    return c * math.sqrt((rho / rho0) ** (gamma - 1.0))
+
+
+@nb.njit(cache=True, parallel=True)
+def apply_eos(rho, phase, rho0, c, gamma, p_back, p):
+    """Per-particle pressure from density by eq 7 with the particle's phase data."""
+    for i in nb.prange(rho.size):
+        k = phase[i]
+        p[i] = cole_pressure(rho[i], rho0[k], c[k], gamma[k], p_back[k])
+
+
+def pressure(rho: np.ndarray, phase: np.ndarray, table) -> np.ndarray:
+    """Vectorised convenience for tests and post-processing."""
+    p = np.empty_like(rho)
+    apply_eos(rho, phase, table.rho0, table.c, table.gamma, table.p_back, p)
+    return p

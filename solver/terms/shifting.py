@@ -1,0 +1,40 @@
+"""Particle shifting after Sun, Colagrossi, Marrone & Zhang (2017), "The delta-plus
+SPH model", CMAME 315:25-49, eq. (23):
+
+    dr_a = -CFL Ma (2h)^2 sum_b [1 + A (W_ab / W(dx))^n] grad_a W_ab V_b,
+
+with A = 0.2, n = 4. Their (2h) is the kernel support radius, here R = 3h; CFL is
+C1 of eq 9 and Ma = max|u| / c. The velocity is then Taylor-corrected,
+v_a += (grad v)_a . dr_a, so the shift moves the particle, not the flow.
+"""
+
+import math
+
+import numba as nb
+
+
+@nb.njit(cache=True, inline="always")
+def shifting_weight(w_ab, w_dx, A, n):
+    """1 + A (W_ab / W(dx))^n: the tensile-instability term of Sun 2017 eq. (23)."""
+    return 1.0 + A * (w_ab / w_dx) ** n
+
+
+@nb.njit(cache=True, parallel=True)
+def apply_shift(x, v, kind, gradc, gradv, coeff, cap, correct_velocity):
+    """x_a += dr_a = -coeff grad C_a, |dr_a| <= cap; v_a += grad(v)_a . dr_a."""
+    n, dim = x.shape
+    for i in nb.prange(n):
+        if kind[i] != 0:
+            continue
+        dr2 = 0.0
+        for k in range(dim):
+            dr2 += (coeff * gradc[i, k]) ** 2
+        scale = coeff
+        if dr2 > cap * cap:
+            scale = coeff * cap / math.sqrt(dr2)
+        for k in range(dim):
+            dk = -scale * gradc[i, k]
+            x[i, k] += dk
+            if correct_velocity:
+                for l in range(dim):
+                    v[i, l] += gradv[i, l, k] * dk
