@@ -91,6 +91,10 @@ class Shifting(Strict):
 
 class Physics(Strict):
     viscosity: bool = Field(True, description="Cleary viscous force, eq 5b with Szewc mean viscosity eq 6")
+    density: Literal["summation", "continuity"] = Field(
+        "summation", description="summation (eq 3, the paper's) or continuity with the delta-SPH "
+        "diffusive term (Molteni & Colagrossi 2009; with shifting this is delta+-SPH, Sun et al. 2017)")
+    delta: float = Field(0.1, ge=0, le=1, description="delta-SPH diffusion coefficient (continuity only)")
     surface_tension: bool = Field(False, description="CSF surface tension, eq 5d")
     gravity: list[Acceleration] | None = Field(None, description="body acceleration vector [m/s^2], null = off")
     shifting: Shifting = Field(default_factory=Shifting)

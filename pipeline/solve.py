@@ -25,7 +25,7 @@ def solver_config(scene: Scene) -> SolverConfig:
         box=Box.make(scene.domain.lo, scene.domain.hi, scene.domain.periodic),
         phases=PhaseTable.from_rows([p.model_dump() for p in scene.phases]),
         t_end=t.t_end, output_interval=t.output_interval, kernel=scene.kernel,
-        viscosity=scene.physics.viscosity,
+        viscosity=scene.physics.viscosity, density=scene.physics.density, delta=scene.physics.delta,
         gravity=None if scene.physics.gravity is None else tuple(scene.physics.gravity),
         surface_tension=scene.physics.surface_tension,
         shifting=ShiftingParams(sh.A, sh.n, sh.max_displacement, sh.velocity_correction) if sh.enabled else None,

@@ -47,6 +47,8 @@ class SolverConfig:
     output_interval: float
     kernel: str = "quintic"
     viscosity: bool = True
+    density: str = "summation"  # eq 3 (paper) | "continuity" (delta-SPH)
+    delta: float = 0.1  # delta-SPH diffusion coefficient (continuity density only)
     gravity: tuple[float, ...] | None = None
     surface_tension: bool = False
     shifting: ShiftingParams | None = None

@@ -6,6 +6,9 @@
 
 Second order and time-reversible for conservative forces (Verlet); the viscous
 term sees the predicted end-of-step velocity. Only fluid particles move.
+
+With the continuity density (delta-SPH option) rho is integrated by Heun's
+predictor-corrector: rho* = rho^n + dt drho^n, rho^{n+1} = rho^n + dt/2 (drho^n + drho^{n+1}).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import numpy as np
 
 from .particles import ParticleSet
 from .scheme import Evaluation, Scheme
+from .terms.eos import apply_eos
 from .terms.shifting import apply_shift
 
 
@@ -54,8 +58,17 @@ class PredictorCorrector:
         a = ps.extra["a"]
         v_eval = np.empty_like(ps.v)
         _predict(ps.x, ps.v, a, ps.kind, dt, box.lo, box.length, box.periodic, v_eval)
+        if self.scheme.continuity:
+            fluid = ps.kind == 0
+            rho_n, drho_n = ps.rho.copy(), ps.extra["drho"].copy()
+            ps.rho[fluid] += dt * drho_n[fluid]
         ev = self.scheme.evaluate(ps, v_eval)
         _correct(ps.v, ps.extra["a"], ps.kind, dt)
+        if self.scheme.continuity:
+            ps.rho[fluid] = rho_n[fluid] + 0.5 * dt * (drho_n[fluid] + ps.extra["drho"][fluid])
+            ph = cfg.phases
+            apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
+            np.divide(ps.m, ps.rho, out=ps.vol)
         if cfg.shifting is not None:
             self._shift(ps, ev, dt)
         return ev

@@ -7,7 +7,6 @@ naming the step and the criterion; it writes the failing state to
 
 from __future__ import annotations
 
-import math
 import shutil
 import sys
 import time as _time
@@ -19,11 +18,12 @@ import numpy as np
 from . import __version__
 from .config import SolverConfig
 from .integrator import PredictorCorrector
-from .io import (atomic_path, latest_checkpoint, read_checkpoint, snapshot_path, write_checkpoint,
+from .io import (latest_checkpoint, read_checkpoint, snapshot_path, write_checkpoint,
                  write_snapshot, write_text_atomic, write_xdmf)
 from .neighbours import cell_order
 from .particles import Kind, ParticleSet
 from .scheme import Scheme
+from .timestep import time_step
 
 
 class SolverDiverged(RuntimeError):
@@ -86,10 +86,21 @@ class Progress:
             self.stream.write("\n")
 
 
-def _health(ps: ParticleSet) -> str | None:
+#: a fluid particle whose density leaves rho0 by more than this has blown up: the
+#: weakly compressible model (|drho/rho0| ~ Ma^2 < 1 %) is far outside its range
+MAX_DENSITY_DEVIATION = 0.5
+
+
+def _health(ps: ParticleSet, rho0: np.ndarray) -> str | None:
     for name in ("x", "v", "rho", "p"):
         if not np.isfinite(getattr(ps, name)).all():
             return f"non-finite {name}"
+    fl = ps.kind == Kind.FLUID
+    dev = np.abs(ps.rho[fl] / rho0[ps.phase[fl]] - 1.0)
+    if dev.size and dev.max() > MAX_DENSITY_DEVIATION:
+        i = int(np.argmax(dev))
+        return (f"density of particle {int(ps.id[fl][i])} is {ps.rho[fl][i]:.4g} kg/m^3, "
+                f"{100 * dev[i]:.0f} % from rho0 (blow-up; is dt beyond eq 9?)")
     return None
 
 
@@ -126,8 +137,8 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             write_text_atomic(rundir / "scene.yaml", f"# airblast {__version__}\n" + scene_yaml)
         _sort(ps, scheme)
         ev = integ.start(ps)
-        dt, crit = scheme.dt(ev)
-        state = {"time": 0.0, "step": 0, "dt": dt, "dt0": dt, "out_index": 1}
+        dt, _ = scheme.dt(ev)
+        state = {"time": 0.0, "step": 0, "dt": dt, "dt0": time_step(ev.dt_limits)[0], "out_index": 1}
         write_snapshot(snapshot_path(rundir, 0), ps, time=0.0, step=0, dx=cfg.dx,
                        extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
         write_xdmf(rundir)
@@ -154,11 +165,12 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             nsteps += 1
             psteps += ps.n
             pairs += scheme.pairs_per_eval
-            dt_next, crit = scheme.dt(ev)
-            bad = _health(ps)
-            if bad is None and dt_next < cfg.dt_collapse * state["dt0"]:
-                bad = (f"time step collapsed to {dt_next:.3e} s (< {cfg.dt_collapse:g} x initial "
-                       f"{state['dt0']:.3e} s), limited by {crit}")
+            dt_next, _ = scheme.dt(ev)
+            dt_eq9, crit = time_step(ev.dt_limits)
+            bad = _health(ps, cfg.phases.rho0)
+            if bad is None and dt_eq9 < cfg.dt_collapse * state["dt0"]:
+                bad = (f"time step of eq 9 collapsed to {dt_eq9:.3e} s (< {cfg.dt_collapse:g} x "
+                       f"initial {state['dt0']:.3e} s), limited by {crit}")
             if bad is not None:
                 _fail(rundir, ps, state, cfg, bad)
             state["dt"] = dt_next

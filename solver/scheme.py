@@ -19,7 +19,7 @@ from .config import SolverConfig
 from .kernels import get_kernel
 from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, min_image
 from .particles import Kind, ParticleSet
-from .terms.density import make_summation_density
+from .terms.density import continuity_pair, delta_diffusion_pair, make_summation_density
 from .terms.eos import apply_eos
 from .terms.pressure import pressure_pair
 from .terms.shifting import shifting_weight
@@ -29,19 +29,22 @@ from .timestep import eq9_limits, time_step
 _PASS_CACHE: dict = {}
 
 
-def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: bool):
-    """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v) / rho_a + g (eq 4),
-    and, with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`."""
-    key = (kernel_name, viscosity, gravity, shifting)
+def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: bool,
+                    continuity: bool):
+    """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v) / rho_a + g (eq 4);
+    with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`; with the
+    continuity density, d rho_a / dt including the delta-SPH diffusive term."""
+    key = (kernel_name, viscosity, gravity, shifting, continuity)
     if key in _PASS_CACHE:
         return _PASS_CACHE[key]
     kern = get_kernel(kernel_name)
     w, dw = kern.w, kern.dw
-    VISC, GRAV, SHIFT = viscosity, gravity, shifting
+    VISC, GRAV, SHIFT, CONT = viscosity, gravity, shifting, continuity
 
     @nb.njit(cache=True, parallel=True, fastmath=False)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
-                   periodic, K, eta2, g, w_dx, shift_A, shift_n, acc, gradc, gradv):
+                   periodic, K, eta2, g, w_dx, shift_A, shift_n, delta, c_phase, acc, gradc,
+                   gradv, drho):
         n, dim = x.shape
         for i in nb.prange(n):
             if kind[i] != 0:
@@ -57,6 +60,8 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
                     for l in range(dim):
                         gradv[i, l, k] = 0.0
             nu_i = mu[phase[i]] / rho[i]
+            drho_i = 0.0
+            c_i = c_phase[phase[i]]
             for jj in range(count[i]):
                 j = nbr[i, jj]
                 d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
@@ -66,10 +71,14 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
                 r = math.sqrt(r2)
                 gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
                 s = pressure_pair(p[i], p[j], vol[j])
-                if VISC:
+                if VISC or CONT:
                     u0 = v[i, 0] - v[j, 0]
                     u1 = v[i, 1] - v[j, 1] if dim > 1 else 0.0
                     u2 = v[i, 2] - v[j, 2] if dim > 2 else 0.0
+                if CONT:
+                    drho_i += continuity_pair(rho[i], vol[j], (u0 * d0 + u1 * d1 + u2 * d2) * gw)
+                    drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
+                if VISC:
                     mu_ab = szewc_mean_viscosity(rho[i], rho[j], nu_i, mu[phase[j]] / rho[j])
                     s += cleary_pair(K, vol[j], mu_ab, u0 * d0 + u1 * d1 + u2 * d2, r2, eta2)
                 s *= gw
@@ -84,6 +93,8 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
                         gradc[i, k] += cw * dk
                         for l in range(dim):
                             gradv[i, l, k] += (v[j, l] - v[i, l]) * gv * dk
+            if CONT:
+                drho[i] = drho_i
             inv_rho = vol[i] / m[i]
             acc[i, 0] = ai0 * inv_rho
             if dim > 1:
@@ -119,8 +130,9 @@ class Scheme:
         self.norm = kern.norm(cfg.dim, cfg.h)
         self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
         self.density_pass = make_summation_density(kern.w)
+        self.continuity = cfg.density == "continuity"
         self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity, cfg.gravity is not None,
-                                          cfg.shifting is not None)
+                                          cfg.shifting is not None, self.continuity)
         self.K = 2.0 * (cfg.dim + 2)
         self.eta2 = 0.01 * cfg.h**2
         self.g = np.zeros(cfg.dim) if cfg.gravity is None else np.asarray(cfg.gravity, float)
@@ -141,16 +153,21 @@ class Scheme:
         cfg, ph = self.cfg, self.cfg.phases
         nl = self.neighbours(ps)
         box = cfg.box
-        self.density_pass(ps.x, ps.m, nl.nbr, nl.count, cfg.h, self.norm, box.length,
-                          box.periodic, ps.rho, ps.vol)
+        if self.continuity:  # rho is integrated in time (see integrator); V = m / rho
+            np.divide(ps.m, ps.rho, out=ps.vol)
+        else:
+            self.density_pass(ps.x, ps.m, nl.nbr, nl.count, cfg.h, self.norm, box.length,
+                              box.periodic, ps.rho, ps.vol)
         apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
         acc = ps.extra.setdefault("a", np.zeros((ps.n, cfg.dim)))
         shape_c = (ps.n, cfg.dim) if cfg.shifting else (0, cfg.dim)
         gradc = np.empty(shape_c)
         gradv = np.empty((shape_c[0], cfg.dim, cfg.dim))
+        drho = ps.extra.setdefault("drho", np.zeros(ps.n)) if self.continuity else np.empty(0)
         self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
                         nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
-                        self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, acc, gradc, gradv)
+                        self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
+                        acc, gradc, gradv, drho)
         limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
                             ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)
         # pairs really evaluated: neighbour search candidates aside, density + force passes

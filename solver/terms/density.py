@@ -31,3 +31,18 @@ def make_summation_density(w):
             rho[i] = m[i] * s
 
     return summation_density
+
+
+@nb.njit(cache=True, inline="always")
+def continuity_pair(rho_a, vol_b, u_dot_gradw):
+    """d rho_a / dt += rho_a V_b (u_a - u_b) . grad_a W_ab: the continuity equation
+    -rho div(u) in SPH form (Monaghan 2005, eq. 4.4 with V_b = m_b / rho_b)."""
+    return rho_a * vol_b * u_dot_gradw
+
+
+@nb.njit(cache=True, inline="always")
+def delta_diffusion_pair(delta, h, c, rho_a, rho_b, vol_b, gw):
+    """d rho_a / dt += delta h c V_b psi_ab . grad_a W_ab with psi_ab = 2 (rho_b - rho_a)
+    (r_b - r_a) / r^2 (Molteni & Colagrossi 2009, CPC 180:861, eq. 9; delta = 0.1).
+    With grad_a W_ab = (r_a - r_b) gw this is 2 delta h c V_b (rho_a - rho_b) gw."""
+    return 2.0 * delta * h * c * vol_b * (rho_a - rho_b) * gw

@@ -1,0 +1,326 @@
+"""Vectorised geometric queries on closed triangle meshes (numba): inside tests by
+the winding number along +z rays, lattice filling by column scan-lines, closest
+triangle (unsigned distance) through a uniform bin grid, and ray casts.
+
+The column scan is the classic scan-line voxelisation: every triangle is
+rasterised onto the lattice columns (x_i, y_j) its xy-projection covers; the
+crossings of one column, sorted by z and summed with the sign of the face normal
+(+1 entering, -1 leaving), give the winding number on every z interval. Cost is
+O(triangles x columns they cover + particles), independent of the mesh size per
+particle. Degenerate hits (a column through an edge or vertex) are avoided by a
+fixed sub-round-off shift of the column coordinates (1e-7 dx), so the result is
+deterministic.
+
+References
+----------
+Nooruddin & Turk (2003), Simplification and repair of polygonal models using
+volumetric techniques, IEEE TVCG 9(2) (ray-parity voxelisation);
+Ericson (2005), Real-Time Collision Detection, section 5.1.5 (closest point on a
+triangle); Moeller & Trumbore (1997), J. Graphics Tools 2(1) (ray-triangle).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+SHIFT = (1.234567e-7, 2.718281e-7)
+
+
+@nb.njit(cache=True)
+def _column_hits(tri, ox, oy, dx, nx, ny, count_only, col, zs, sg):
+    n = 0
+    sx, sy = 1.234567e-7 * dx, 2.718281e-7 * dx
+    for t in range(tri.shape[0]):
+        ax, ay, az = tri[t, 0, 0], tri[t, 0, 1], tri[t, 0, 2]
+        bx, by, bz = tri[t, 1, 0], tri[t, 1, 1], tri[t, 1, 2]
+        cx, cy, cz = tri[t, 2, 0], tri[t, 2, 1], tri[t, 2, 2]
+        area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        if area == 0.0:
+            continue
+        i0 = max(0, int(math.floor((min(ax, bx, cx) - ox) / dx - 0.5)))
+        i1 = min(nx - 1, int(math.ceil((max(ax, bx, cx) - ox) / dx - 0.5)))
+        j0 = max(0, int(math.floor((min(ay, by, cy) - oy) / dx - 0.5)))
+        j1 = min(ny - 1, int(math.ceil((max(ay, by, cy) - oy) / dx - 0.5)))
+        for i in range(i0, i1 + 1):
+            px = ox + (i + 0.5) * dx + sx
+            for j in range(j0, j1 + 1):
+                py = oy + (j + 0.5) * dy_(dx) + sy
+                w0 = (bx - px) * (cy - py) - (by - py) * (cx - px)
+                w1 = (cx - px) * (ay - py) - (cy - py) * (ax - px)
+                w2 = (ax - px) * (by - py) - (ay - py) * (bx - px)
+                if area > 0:
+                    ok = w0 >= 0 and w1 >= 0 and w2 >= 0
+                else:
+                    ok = w0 <= 0 and w1 <= 0 and w2 <= 0
+                if not ok:
+                    continue
+                if not count_only:
+                    col[n] = i * ny + j
+                    zs[n] = (w0 * az + w1 * bz + w2 * cz) / area
+                    sg[n] = -1 if area > 0 else 1   # normal_z > 0: leaving (-1)
+                n += 1
+    return n
+
+
+@nb.njit(cache=True, inline="always")
+def dy_(dx):
+    return dx
+
+
+def column_crossings(tri: np.ndarray, origin, dx: float, nx: int, ny: int):
+    """Sorted crossings of every lattice column with the surface: column index,
+    z, winding increment (+1 entering, -1 leaving)."""
+    tri = np.ascontiguousarray(tri, np.float64)
+    dummy_i, dummy_f, dummy_s = np.empty(0, np.int64), np.empty(0), np.empty(0, np.int8)
+    n = _column_hits(tri, origin[0], origin[1], dx, nx, ny, True, dummy_i, dummy_f, dummy_s)
+    col, zs, sg = np.empty(n, np.int64), np.empty(n), np.empty(n, np.int8)
+    _column_hits(tri, origin[0], origin[1], dx, nx, ny, False, col, zs, sg)
+    order = np.lexsort((zs, col))
+    return col[order], zs[order], sg[order]
+
+
+@nb.njit(cache=True)
+def _fill_counts(col, zs, sg, oz, dx, nz, ncol, out_start, out_k, count_only):
+    """Lattice indices k (z_k = oz + (k + 0.5) dx) with winding > 0 per column."""
+    n = 0
+    m = col.size
+    a = 0
+    while a < m:
+        c = col[a]
+        b = a
+        while b < m and col[b] == c:
+            b += 1
+        w = 0
+        for s in range(a, b - 1):
+            w += sg[s]
+            if w > 0:
+                k0 = max(0, int(math.ceil((zs[s] - oz) / dx - 0.5)))
+                k1 = min(nz - 1, int(math.floor((zs[s + 1] - oz) / dx - 0.5)))
+                for k in range(k0, k1 + 1):
+                    if not count_only:
+                        out_start[n] = c
+                        out_k[n] = k
+                    n += 1
+        a = b
+    return n
+
+
+def lattice_inside(tri: np.ndarray, origin, dx: float, shape) -> np.ndarray:
+    """Flat indices (i * ny + j) * nz + k of the cell-centred lattice points
+    origin + (ijk + 0.5) dx inside the closed surface ``tri`` (winding > 0), sorted."""
+    nx, ny, nz = (int(s) for s in shape)
+    col, zs, sg = column_crossings(tri, origin, dx, nx, ny)
+    e_i, e_k = np.empty(0, np.int64), np.empty(0, np.int64)
+    n = _fill_counts(col, zs, sg, origin[2], dx, nz, nx * ny, e_i, e_k, True)
+    c, k = np.empty(n, np.int64), np.empty(n, np.int64)
+    _fill_counts(col, zs, sg, origin[2], dx, nz, nx * ny, c, k, False)
+    return c * nz + k
+
+
+def lattice_points(flat: np.ndarray, origin, dx: float, shape) -> np.ndarray:
+    nx, ny, nz = shape
+    k = flat % nz
+    ij = flat // nz
+    i, j = ij // ny, ij % ny
+    out = np.empty((len(flat), 3))
+    out[:, 0] = origin[0] + (i + 0.5) * dx
+    out[:, 1] = origin[1] + (j + 0.5) * dx
+    out[:, 2] = origin[2] + (k + 0.5) * dx
+    return out
+
+
+# ---------------------------------------------------------------- bin grids
+class TriGrid:
+    """Uniform 3D bins of size ``cell``; each triangle is listed in every bin its
+    bounding box expanded by ``reach`` overlaps, so a point's own bin lists every
+    triangle closer than ``reach``."""
+
+    def __init__(self, tri: np.ndarray, cell: float, reach: float):
+        self.tri = np.ascontiguousarray(tri, np.float64)
+        lo = self.tri.reshape(-1, 3).min(0) - reach - cell
+        hi = self.tri.reshape(-1, 3).max(0) + reach + cell
+        self.lo, self.cell = lo, float(cell)
+        self.n = np.maximum(1, np.ceil((hi - lo) / cell)).astype(np.int64)
+        self.start, self.items = _bin_tris(self.tri, lo, cell, self.n, reach)
+
+
+@nb.njit(cache=True)
+def _bin_tris(tri, lo, cell, nb3, reach):
+    m = tri.shape[0]
+    ncell = nb3[0] * nb3[1] * nb3[2]
+    cnt = np.zeros(ncell + 1, np.int64)
+    for pas in range(2):
+        if pas == 1:
+            for c in range(ncell):
+                cnt[c + 1] += cnt[c]
+            fill = cnt[:-1].copy()
+            items = np.empty(cnt[ncell], np.int64)
+        for t in range(m):
+            i0 = np.empty(3, np.int64)
+            i1 = np.empty(3, np.int64)
+            for k in range(3):
+                a = min(tri[t, 0, k], tri[t, 1, k], tri[t, 2, k]) - reach
+                b = max(tri[t, 0, k], tri[t, 1, k], tri[t, 2, k]) + reach
+                i0[k] = max(0, int((a - lo[k]) / cell))
+                i1[k] = min(nb3[k] - 1, int((b - lo[k]) / cell))
+            for a in range(i0[0], i1[0] + 1):
+                for b in range(i0[1], i1[1] + 1):
+                    for c in range(i0[2], i1[2] + 1):
+                        cid = (a * nb3[1] + b) * nb3[2] + c
+                        if pas == 0:
+                            cnt[cid + 1] += 1
+                        else:
+                            items[fill[cid]] = t
+                            fill[cid] += 1
+    return cnt, items
+
+
+@nb.njit(cache=True, inline="always")
+def closest_on_triangle(p, a, b, c):
+    """Closest point to p on triangle abc (Ericson 2005, 5.1.5)."""
+    ab = b - a
+    ac = c - a
+    ap = p - a
+    d1 = ab @ ap
+    d2 = ac @ ap
+    if d1 <= 0 and d2 <= 0:
+        return a
+    bp = p - b
+    d3 = ab @ bp
+    d4 = ac @ bp
+    if d3 >= 0 and d4 <= d3:
+        return b
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0 and d1 >= 0 and d3 <= 0:
+        return a + ab * (d1 / (d1 - d3))
+    cp = p - c
+    d5 = ab @ cp
+    d6 = ac @ cp
+    if d6 >= 0 and d5 <= d6:
+        return c
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0 and d2 >= 0 and d6 <= 0:
+        return a + ac * (d2 / (d2 - d6))
+    va = d3 * d6 - d5 * d4
+    if va <= 0 and (d4 - d3) >= 0 and (d5 - d6) >= 0:
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))
+    den = 1.0 / (va + vb + vc)
+    return a + ab * (vb * den) + ac * (vc * den)
+
+
+@nb.njit(cache=True, parallel=True)
+def _closest(tri, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
+    for q in nb.prange(pts.shape[0]):
+        p = pts[q]
+        best = dmax
+        bt = -1
+        bc = np.zeros(3)
+        ok = True
+        cid = 0
+        for k in range(3):
+            ck = int((p[k] - lo[k]) / cell)
+            if ck < 0 or ck >= nb3[k]:
+                ok = False
+                break
+            cid = cid * nb3[k] + ck
+        if ok:
+            for s in range(start[cid], start[cid + 1]):
+                t = items[s]
+                c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
+                d = math.sqrt(((p - c) ** 2).sum())
+                if d < best:
+                    best, bt = d, t
+                    bc = c
+        out_d[q] = best
+        out_t[q] = bt
+        out_c[q] = bc
+
+
+def closest(grid: TriGrid, pts: np.ndarray, dmax: float):
+    """Distance (capped at ``dmax``; must be <= the grid's reach), closest triangle
+    (-1 if none within dmax) and closest point for each point."""
+    pts = np.ascontiguousarray(pts, np.float64)
+    d = np.empty(len(pts))
+    t = np.empty(len(pts), np.int64)
+    c = np.empty((len(pts), 3))
+    _closest(grid.tri, grid.lo, grid.cell, grid.n, grid.start, grid.items, pts, dmax, d, t, c)
+    return d, t, c
+
+
+@nb.njit(cache=True, parallel=True)
+def _winding_points(tri, pts, out):
+    """Brute-force +z ray winding number (for modest point counts)."""
+    for q in nb.prange(pts.shape[0]):
+        px, py, pz = pts[q, 0] + 1.234567e-13, pts[q, 1] + 2.718281e-13, pts[q, 2]
+        w = 0
+        for t in range(tri.shape[0]):
+            ax, ay = tri[t, 0, 0], tri[t, 0, 1]
+            bx, by = tri[t, 1, 0], tri[t, 1, 1]
+            cx, cy = tri[t, 2, 0], tri[t, 2, 1]
+            if px < min(ax, bx, cx) or px > max(ax, bx, cx) or py < min(ay, by, cy) or py > max(ay, by, cy):
+                continue
+            area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            if area == 0.0:
+                continue
+            w0 = (bx - px) * (cy - py) - (by - py) * (cx - px)
+            w1 = (cx - px) * (ay - py) - (cy - py) * (ax - px)
+            w2 = (ax - px) * (by - py) - (ay - py) * (bx - px)
+            if area > 0:
+                ok = w0 >= 0 and w1 >= 0 and w2 >= 0
+            else:
+                ok = w0 <= 0 and w1 <= 0 and w2 <= 0
+            if not ok:
+                continue
+            z = (w0 * tri[t, 0, 2] + w1 * tri[t, 1, 2] + w2 * tri[t, 2, 2]) / area
+            if z > pz:
+                w += -1 if area > 0 else 1
+        out[q] = w
+
+
+def contains(tri: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Inside test of arbitrary points: winding number along +z (sign-corrected so
+    that a closed, outward-oriented surface gives True inside)."""
+    out = np.empty(len(pts), np.int64)
+    _winding_points(np.ascontiguousarray(tri, np.float64), np.ascontiguousarray(pts, np.float64), out)
+    return out < 0
+
+
+@nb.njit(cache=True, parallel=True)
+def _ray_exit(tri, org, dirs, out):
+    """Largest hit distance t>0 of each ray before winding returns to zero is not
+    tracked here: returns the *first* hit distance (inf if none)."""
+    for q in nb.prange(org.shape[0]):
+        o = org[q]
+        d = dirs[q]
+        best = np.inf
+        for t in range(tri.shape[0]):
+            e1 = tri[t, 1] - tri[t, 0]
+            e2 = tri[t, 2] - tri[t, 0]
+            pv = np.cross(d, e2)
+            det = e1 @ pv
+            if abs(det) < 1e-30:
+                continue
+            inv = 1.0 / det
+            tv = o - tri[t, 0]
+            u = (tv @ pv) * inv
+            if u < 0 or u > 1:
+                continue
+            qv = np.cross(tv, e1)
+            v = (d @ qv) * inv
+            if v < 0 or u + v > 1:
+                continue
+            s = (e2 @ qv) * inv
+            if s > 0 and s < best:
+                best = s
+        out[q] = best
+
+
+def first_hit(tri, origins, directions) -> np.ndarray:
+    """Distance along each ray to the first triangle hit (Moeller-Trumbore)."""
+    out = np.empty(len(origins))
+    _ray_exit(np.ascontiguousarray(tri, np.float64), np.ascontiguousarray(origins, np.float64),
+              np.ascontiguousarray(directions, np.float64), out)
+    return out

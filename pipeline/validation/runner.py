@@ -1,0 +1,60 @@
+"""Run one validation case into DIR: DIR/run (run directory), DIR/result.json, DIR/<case>.png."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from solver.io import write_json_atomic
+
+from ..scene import load_scene
+from ..solve import initial_particles, solver_config
+from . import RESULT_KEYS, case_module, observed_order, scene_path
+from solver.run import run
+
+
+def run_case(name: str, out, *, resolution: int | None = None, shifting: bool | None = None,
+             progress: bool = True) -> dict:
+    mod = case_module(name)
+    res = resolution or mod.DEFAULT_RESOLUTION
+    overrides = mod.overrides(res)
+    if shifting is not None:
+        overrides.setdefault("physics", {})["shifting"] = {"enabled": shifting}
+    path = scene_path(name)
+    scene = load_scene(path, overrides)
+    out = Path(out)
+    rundir = out / "run"
+    stats = run(solver_config(scene), initial_particles(scene, path), rundir,
+                scene_yaml=scene.to_yaml(), progress=progress)
+    ev = mod.evaluate(rundir, scene)
+    result = {
+        "case": name, "dim": scene.dim, "resolution": res, "n_particles": stats.n_particles,
+        "n_steps": stats.n_steps, "wall_s": stats.wall_s,
+        "particle_steps_per_s": stats.particle_steps_per_s,
+        "metrics": {**ev["metrics"], "pair_evaluations_per_s": stats.pairs_per_s,
+                    "first_step_s": stats.first_step_s},
+        "reference": ev["reference"], "tolerance": ev["tolerance"], "passed": bool(ev["passed"]),
+        "scheme": {"density": scene.physics.density, "shifting": scene.physics.shifting.enabled,
+                   "viscosity": scene.physics.viscosity, "h_over_dx": scene.h_over_dx,
+                   "kernel": scene.kernel},
+    }
+    assert all(k in result for k in RESULT_KEYS)
+    mod.plot(rundir, scene, result, out / f"{name}.png")
+    write_json_atomic(out / "result.json", result)
+    return result
+
+
+def run_convergence(name: str, out, *, shifting: bool | None = None, progress: bool = False) -> dict:
+    """The case at its three resolutions; the observed order of its main error."""
+    mod = case_module(name)
+    out = Path(out)
+    rows = [run_case(name, out / f"res_{r}", resolution=r, shifting=shifting, progress=progress)
+            for r in mod.RESOLUTIONS]
+    errs = [r["metrics"][mod.MAIN_ERROR] for r in rows]
+    summary = {"case": name, "error": mod.MAIN_ERROR, "resolutions": list(mod.RESOLUTIONS),
+               "errors": errs, "wall_s": [r["wall_s"] for r in rows],
+               "n_particles": [r["n_particles"] for r in rows],
+               "observed_order": observed_order(mod.RESOLUTIONS, errs),
+               "error_falls": all(b < a for a, b in zip(errs, errs[1:])),
+               "passed": [r["passed"] for r in rows]}
+    write_json_atomic(out / "convergence.json", summary)
+    return summary

@@ -1,0 +1,125 @@
+"""Data layout on disk, atomic writes, and restart identity (incl. SIGKILL mid-run)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from pipeline.solve import solve
+from solver.io import latest_checkpoint, list_snapshots, read_snapshot, write_snapshot
+from solver.particles import Kind, ParticleSet
+
+SCENE = {
+    "name": "restart", "dim": 2, "dx": 0.05, "domain": {"lo": [0, 0], "hi": [1, 1], "periodic": [True, True]},
+    "phases": [{"name": "f", "rho0": 1.0, "mu": 0.01, "gamma": 1.0, "c": 10.0}],
+    "physics": {"shifting": {"enabled": True}},
+    "time": {"t_end": 0.06, "output_interval": 0.02},
+    "output": {"checkpoint_every": 10, "fields": ["a"]},
+    "initial": {"velocity": {"profile": "taylor_green"}, "perturb": 0.1, "seed": 3},
+}
+
+
+def write_scene(tmp_path, **upd):
+    s = {**SCENE, **upd}
+    p = tmp_path / "scene.yaml"
+    p.write_text(yaml.safe_dump(s))
+    return p
+
+
+def final_state(rundir):
+    ps, at = read_snapshot(list_snapshots(rundir)[-1])
+    o = np.argsort(ps.id)
+    return at, {k: v[o] for k, v in ps.fields().items()}
+
+
+def test_snapshot_layout_and_hand_written_file(tmp_path):
+    ps = ParticleSet.create(np.random.default_rng(0).uniform(size=(7, 3)), 2.0, kind=Kind.WALL)
+    write_snapshot(tmp_path / "s.h5", ps, time=1.5, step=3, dx=0.1)
+    with h5py.File(tmp_path / "s.h5") as h5:
+        assert {"id", "x", "v", "rho", "p", "m", "vol", "phase", "kind"} <= set(h5)
+        assert h5["id"].dtype == np.int64 and h5["phase"].dtype == np.int8
+        assert h5["x"].shape == (7, 3) and h5["x"].attrs["unit"] == "m"
+        assert h5.attrs["time"] == 1.5 and h5.attrs["dim"] == 3
+    # a file written by hand with only the minimal fields is readable
+    with h5py.File(tmp_path / "hand.h5", "w") as h5:
+        h5["id"] = np.arange(4)
+        h5["x"] = np.zeros((4, 2))
+        h5["v"] = np.ones((4, 2))
+        h5["m"] = np.ones(4)
+        h5["rho"] = np.full(4, 2.0)
+        h5["phase"] = np.zeros(4, np.int8)
+        h5["kind"] = np.zeros(4, np.int8)
+        h5.attrs.update(time=0.0, step=0, dx=0.1, dim=2)
+    ps2, _ = read_snapshot(tmp_path / "hand.h5")
+    assert ps2.n == 4 and np.allclose(ps2.vol, 0.5)
+
+
+def test_ids_never_reused_after_removal_and_append():
+    ps = ParticleSet.create(np.zeros((5, 2)), 1.0)
+    ps = ps.take(np.array([0, 1, 2]))
+    new = ps.append(ParticleSet.create(np.ones((2, 2)), 1.0))
+    assert new.tolist() == [5, 6] and len(set(ps.id.tolist())) == ps.n
+
+
+def test_run_directory_contents(tmp_path):
+    scene = write_scene(tmp_path)
+    solve(scene, tmp_path / "run", progress=False)
+    run = tmp_path / "run"
+    snaps = list_snapshots(run)
+    assert [read_snapshot(s)[1]["time"] for s in snaps] == pytest.approx([0, 0.02, 0.04, 0.06])
+    assert (run / "run.xdmf").read_text().count("<Grid Name=\"snap\"") == 4
+    assert (run / "scene.yaml").read_text().startswith("# airblast")
+    assert latest_checkpoint(run) is not None
+    assert not list(run.rglob("*.tmp"))
+
+
+def test_restart_is_bit_identical(tmp_path):
+    scene = write_scene(tmp_path)
+    solve(scene, tmp_path / "full", progress=False)
+    solve(scene, tmp_path / "part", progress=False, max_steps=25)
+    solve(scene, tmp_path / "part", progress=False, restart=True)
+    a_at, a = final_state(tmp_path / "full")
+    b_at, b = final_state(tmp_path / "part")
+    assert a_at["step"] == b_at["step"]
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_restart_after_sigkill_is_bit_identical(tmp_path):
+    scene = write_scene(tmp_path, time={"t_end": 0.2, "output_interval": 0.02})
+    solve(scene, tmp_path / "full", progress=False)
+    cmd = [sys.executable, "-m", "pipeline.cli", "solve", str(scene), "--out", str(tmp_path / "killed"), "--quiet"]
+    proc = subprocess.Popen(cmd)
+    deadline = time.time() + 120
+    ck = tmp_path / "killed" / "checkpoints"
+    while time.time() < deadline:  # kill once a checkpoint beyond the first exists
+        if ck.is_dir() and len([p for p in ck.glob("ckpt_*.h5")]) >= 2:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert latest_checkpoint(tmp_path / "killed") is not None
+    subprocess.run(cmd + ["--restart"], check=True)
+    a_at, a = final_state(tmp_path / "full")
+    b_at, b = final_state(tmp_path / "killed")
+    assert a_at["step"] == b_at["step"]
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+
+
+def test_divergence_stops_with_message_and_keeps_checkpoint(tmp_path):
+    from solver.run import SolverDiverged
+    # a time step far beyond eq 9 makes the run blow up
+    scene = write_scene(tmp_path, time={"t_end": 1.0, "output_interval": 0.5, "dt_fixed": 0.05})
+    with pytest.raises(SolverDiverged, match=r"diverged at step \d+ .*(non-finite|blow-up|collapsed).*last good checkpoint"):
+        solve(scene, tmp_path / "bad", progress=False)
+    assert latest_checkpoint(tmp_path / "bad") is not None
+    assert list((tmp_path / "bad").glob("failed_*.h5"))

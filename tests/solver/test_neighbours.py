@@ -1,0 +1,48 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from solver.neighbours import Box, brute_force_pairs, build_neighbour_list, cell_order
+
+
+def pairs_of(nl):
+    return {(i, int(j)) for i in range(len(nl.count)) for j in nl.nbr[i, :nl.count[i]]}
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(1, 120), dim=st.sampled_from([2, 3]),
+       per=st.lists(st.booleans(), min_size=3, max_size=3), seed=st.integers(0, 10**6),
+       radius=st.floats(0.05, 0.3))
+def test_cell_list_equals_brute_force(n, dim, per, seed, radius):
+    rng = np.random.default_rng(seed)
+    box = Box.make([0.0] * dim, [1.0] * dim, per[:dim])
+    if any(per[:dim]) and radius > 1 / 3:
+        return
+    x = rng.uniform(0, 1, (n, dim))
+    # non-periodic axes may hold particles outside the box (outflow, walls)
+    free = ~box.periodic
+    x[:, free] = rng.uniform(-0.3, 1.3, (n, int(free.sum())))
+    nl = build_neighbour_list(x, box, radius, capacity=4)  # tiny capacity: must grow, not truncate
+    assert pairs_of(nl) == brute_force_pairs(x, box, radius)
+
+
+def test_periodic_images_found_across_the_boundary():
+    box = Box.make([0, 0], [1, 1], [True, True])
+    x = np.array([[0.01, 0.5], [0.99, 0.5], [0.5, 0.995], [0.5, 0.005]])
+    nl = build_neighbour_list(x, box, 0.05, 8)
+    assert pairs_of(nl) == {(0, 1), (1, 0), (2, 3), (3, 2)}
+
+
+def test_periodic_axis_too_short_is_refused():
+    box = Box.make([0, 0], [1, 0.1], [True, True])
+    with pytest.raises(ValueError, match="shorter than 3 kernel radii"):
+        build_neighbour_list(np.zeros((1, 2)), box, 0.05, 8)
+
+
+def test_cell_order_is_a_permutation_grouping_cells(rng):
+    box = Box.make([0, 0], [1, 1], [False, False])
+    x = rng.uniform(0, 1, (500, 2))
+    order = cell_order(x, box, 0.1)
+    assert sorted(order.tolist()) == list(range(500))
+    cells = (np.floor(x[order] / 0.1).astype(int) @ np.array([10, 1]))
+    assert np.all(np.diff(cells) >= 0)

@@ -1,0 +1,115 @@
+"""Terms on known states: EOS, conservation in a periodic box, eq 9 criteria."""
+
+import math
+
+import numpy as np
+import pytest
+
+from solver.config import PhaseTable, ShiftingParams, SolverConfig
+from solver.integrator import PredictorCorrector
+from solver.neighbours import Box
+from solver.particles import ParticleSet
+from solver.scheme import Scheme
+from solver.terms.eos import cole_pressure, effective_sound_speed
+from solver.timestep import eq9_limits, time_step
+
+WATER = dict(name="w", rho0=1000.0, mu=1e-3, gamma=7.0, c=50.0, p_back=100.0, sigma=0.07)
+
+
+def test_cole_eos_values():
+    # eq 7 at rho = 1.01 rho0: rho0 c^2 / 7 (1.01^7 - 1) + p_back
+    assert cole_pressure(1010.0, 1000.0, 50.0, 7.0, 100.0) == pytest.approx(
+        1000 * 2500 / 7 * (1.01**7 - 1) + 100, rel=1e-14)
+    assert cole_pressure(13.2, 13.2, 340.0, 1.0, 11e5) == 11e5
+    # isothermal gas: p - p_back = c^2 (rho - rho0); c_eff = c (eq 8)
+    assert cole_pressure(14.0, 13.2, 340.0, 1.0, 0.0) == pytest.approx(340.0**2 * 0.8)
+    assert effective_sound_speed(1100.0, 1000.0, 50.0, 7.0) == pytest.approx(50 * 1.1**3)
+    # dp/drho = c_eff^2 (finite difference)
+    e = 1e-3
+    dpdr = (cole_pressure(1100 + e, 1000, 50, 7, 0) - cole_pressure(1100 - e, 1000, 50, 7, 0)) / (2 * e)
+    assert dpdr == pytest.approx(effective_sound_speed(1100.0, 1000.0, 50.0, 7.0) ** 2, rel=1e-6)
+
+
+def _random_periodic(rng, dim=2, n_side=12, **kw):
+    dx = 1.0 / n_side
+    g = (np.arange(n_side) + 0.5) * dx
+    x = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
+    x += rng.uniform(-0.2, 0.2, x.shape) * dx
+    ps = ParticleSet.create(x, 1000.0 * dx**dim, v=rng.normal(0, 0.5, x.shape), rho=1000.0)
+    cfg = SolverConfig(dim=dim, dx=dx, h=dx, box=Box.make([0] * dim, [1] * dim, [True] * dim),
+                       phases=PhaseTable.from_rows([WATER]), t_end=1.0, output_interval=1.0, **kw)
+    return ps, cfg
+
+
+@pytest.mark.parametrize("kw", [dict(), dict(density="continuity"), dict(gravity=None, viscosity=False)])
+def test_mass_and_momentum_conserved_exactly_in_periodic_box(rng, kw):
+    ps, cfg = _random_periodic(rng, **kw)
+    integ = PredictorCorrector(Scheme(cfg))
+    integ.start(ps)
+    m0, p0 = ps.m.sum(), ps.total_momentum()
+    for _ in range(30):
+        integ.step(ps, 2e-5)
+    assert ps.m.sum() == m0
+    scale = np.abs(ps.m[:, None] * ps.v).sum()
+    assert np.abs(ps.total_momentum() - p0).max() < 1e-12 * scale
+
+
+def test_shifting_keeps_mass_and_moves_particles_towards_uniformity(rng):
+    ps, cfg = _random_periodic(rng, shifting=ShiftingParams())
+    sch = Scheme(cfg)
+    integ = PredictorCorrector(sch)
+    integ.start(ps)
+    spread0 = ps.rho.std()
+    for _ in range(60):
+        integ.step(ps, 2e-5)
+    assert ps.rho.std() < spread0
+
+
+def test_eq9_picks_each_criterion():
+    n = 3
+    v = np.zeros((n, 2))
+    a = np.zeros((n, 2))
+    rho = np.full(n, 1000.0)
+    ph = PhaseTable.from_rows([WATER])
+    h = 1e-3
+    lim = eq9_limits(v, a, rho, np.zeros(n, np.int8), np.zeros(n, np.int8), ph.rho0, ph.c,
+                     ph.gamma, ph.mu, ph.sigma, h, 0.5, 0.25, 0.25, 0.5, True, True)
+    assert lim[0] == pytest.approx(0.5 * h / 50.0)
+    assert lim[1] == pytest.approx(0.25 * h * h / 1e-6)
+    assert lim[2] == pytest.approx(0.25 * math.sqrt(1000 * h**3 / (2 * math.pi * 0.07)))
+    assert lim[3] == math.inf
+    a[1, 0] = 1e6
+    v[2, 1] = 30.0
+    lim = eq9_limits(v, a, rho, np.zeros(n, np.int8), np.zeros(n, np.int8), ph.rho0, ph.c,
+                     ph.gamma, ph.mu, ph.sigma, h, 0.5, 0.25, 0.25, 0.5, True, False)
+    assert lim[0] == pytest.approx(0.5 * h / 80.0)
+    assert lim[2] == math.inf  # surface tension off: no C3
+    assert lim[3] == pytest.approx(0.5 * math.sqrt(h / 1e6))
+    assert time_step(lim) == (pytest.approx(lim[0]), "convection (C1)")
+    a[1, 0] = 1e8
+    lim = eq9_limits(v, a, rho, np.zeros(n, np.int8), np.zeros(n, np.int8), ph.rho0, ph.c,
+                     ph.gamma, ph.mu, ph.sigma, h, 0.5, 0.25, 0.25, 0.5, True, False)
+    assert time_step(lim) == (pytest.approx(0.5 * math.sqrt(h / 1e8)), "acceleration (C4)")
+
+
+def test_viscous_term_reproduces_laplacian_of_shear_flow():
+    """K = 2(d+2): the Cleary sum gives mu d2u/dy2 for u = (y^2, 0). At h = 2 dx the
+    lattice's second kernel moment is within 1.1 % of the continuum's (at h = dx it is
+    17 % low: the lattice error of eq 5b that the shear-wave case measures)."""
+    dim, n_side = 2, 40
+    dx = 1.0 / n_side
+    g = (np.arange(n_side) + 0.5) * dx
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    v = np.zeros_like(x)
+    v[:, 0] = x[:, 1] ** 2
+    ps = ParticleSet.create(x, dx**2, v=v, rho=1.0)
+    cfg = SolverConfig(dim=dim, dx=dx, h=2 * dx, box=Box.make([0, 0], [1, 1], [False, False]),
+                       phases=PhaseTable.from_rows([dict(name="f", rho0=1.0, mu=0.1, gamma=1.0,
+                                                         c=10.0, p_back=0.0, sigma=0.0)]),
+                       t_end=1.0, output_interval=1.0)
+    sch = Scheme(cfg)
+    sch.evaluate(ps, ps.v)
+    # pressure forces of this uniform-density interior vanish; only viscosity remains
+    inner = np.all((x > 0.3) & (x < 0.7), axis=1)
+    ax = ps.extra["a"][inner, 0]
+    assert np.allclose(ax, 0.1 * 2.0 / ps.rho[inner], rtol=0.02)
