@@ -6,17 +6,19 @@ from pathlib import Path
 
 from solver.io import write_json_atomic
 
+from solver.run import run
+
 from ..scene import load_scene
 from ..solve import initial_particles, solver_config
 from . import RESULT_KEYS, case_module, observed_order, scene_path
-from solver.run import run
 
 
 def run_case(name: str, out, *, resolution: int | None = None, shifting: bool | None = None,
-             progress: bool = True) -> dict:
+             progress: bool = True, extra_overrides: dict | None = None) -> dict:
+    """``extra_overrides`` (scene keys) shorten a case for tests, e.g. ``{"time": ...}``."""
     mod = case_module(name)
     res = resolution or mod.DEFAULT_RESOLUTION
-    overrides = mod.overrides(res)
+    overrides = {**mod.overrides(res), **(extra_overrides or {})}
     if shifting is not None:
         overrides.setdefault("physics", {})["shifting"] = {"enabled": shifting}
     path = scene_path(name)
