@@ -22,10 +22,10 @@ from .terms.eos import apply_eos
 from .terms.shifting import apply_shift
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
     n, dim = x.shape
-    for i in nb.prange(n):
+    for i in range(n):
         for k in range(dim):
             if kind[i] == 0:
                 v[i, k] += 0.5 * dt * a[i, k]
@@ -35,10 +35,10 @@ def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
             v_eval[i, k] = v[i, k] + 0.5 * dt * a[i, k] if kind[i] == 0 else v[i, k]
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _correct(v, a, kind, dt):
     n, dim = v.shape
-    for i in nb.prange(n):
+    for i in range(n):
         if kind[i] == 0:
             for k in range(dim):
                 v[i, k] += 0.5 * dt * a[i, k]

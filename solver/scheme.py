@@ -54,14 +54,17 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
             ai0 = 0.0
             ai1 = 0.0
             ai2 = 0.0
-            if SHIFT:
-                for k in range(dim):
-                    gradc[i, k] = 0.0
-                    for l in range(dim):
-                        gradv[i, l, k] = 0.0
+            # shifting accumulators: grad C (c*) and grad v (g<l><k> = d v_l / d x_k)
+            c0 = 0.0
+            c1 = 0.0
+            c2 = 0.0
+            g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
             nu_i = mu[phase[i]] / rho[i]
             drho_i = 0.0
             c_i = c_phase[phase[i]]
+            vi0 = v[i, 0]
+            vi1 = v[i, 1] if dim > 1 else 0.0
+            vi2 = v[i, 2] if dim > 2 else 0.0
             for jj in range(count[i]):
                 j = nbr[i, jj]
                 d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
@@ -71,10 +74,10 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
                 r = math.sqrt(r2)
                 gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
                 s = pressure_pair(p[i], p[j], vol[j])
-                if VISC or CONT:
-                    u0 = v[i, 0] - v[j, 0]
-                    u1 = v[i, 1] - v[j, 1] if dim > 1 else 0.0
-                    u2 = v[i, 2] - v[j, 2] if dim > 2 else 0.0
+                if VISC or CONT or SHIFT:
+                    u0 = vi0 - v[j, 0]
+                    u1 = vi1 - v[j, 1] if dim > 1 else 0.0
+                    u2 = vi2 - v[j, 2] if dim > 2 else 0.0
                 if CONT:
                     drho_i += continuity_pair(rho[i], vol[j], (u0 * d0 + u1 * d1 + u2 * d2) * gw)
                     drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
@@ -87,12 +90,26 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
                 ai2 += s * d2
                 if SHIFT:
                     cw = vol[j] * gw * shifting_weight(w(r, h, norm), w_dx, shift_A, shift_n)
-                    gv = vol[j] * gw
-                    for k in range(dim):
-                        dk = d0 if k == 0 else (d1 if k == 1 else d2)
-                        gradc[i, k] += cw * dk
-                        for l in range(dim):
-                            gradv[i, l, k] += (v[j, l] - v[i, l]) * gv * dk
+                    c0 += cw * d0
+                    c1 += cw * d1
+                    c2 += cw * d2
+                    gv = -vol[j] * gw  # (v_b - v_a) = -u
+                    g00 += gv * u0 * d0
+                    g01 += gv * u0 * d1
+                    g02 += gv * u0 * d2
+                    g10 += gv * u1 * d0
+                    g11 += gv * u1 * d1
+                    g12 += gv * u1 * d2
+                    g20 += gv * u2 * d0
+                    g21 += gv * u2 * d1
+                    g22 += gv * u2 * d2
+            if SHIFT:
+                cc = (c0, c1, c2)
+                gg = ((g00, g01, g02), (g10, g11, g12), (g20, g21, g22))
+                for k in range(dim):
+                    gradc[i, k] = cc[k]
+                    for l in range(dim):
+                        gradv[i, l, k] = gg[l][k]
             if CONT:
                 drho[i] = drho_i
             inv_rho = vol[i] / m[i]

@@ -26,10 +26,10 @@ def effective_sound_speed(rho, rho0, c, gamma):
     return c * math.sqrt((rho / rho0) ** (gamma - 1.0))
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def apply_eos(rho, phase, rho0, c, gamma, p_back, p):
     """Per-particle pressure from density by eq 7 with the particle's phase data."""
-    for i in nb.prange(rho.size):
+    for i in range(rho.size):
         k = phase[i]
         p[i] = cole_pressure(rho[i], rho0[k], c[k], gamma[k], p_back[k])
 
