@@ -18,6 +18,14 @@ import sys
 STAGES: dict[str, tuple[str, str]] = {
     "solve": ("pipeline.stages.solve_cmd", "run the SPH solver on a scene into a run directory"),
     "validate": ("pipeline.validation.cli", "run a named validation case and write result.json"),
+    "average": ("pipeline.stages.average_cmd", "Eulerian time mean/RMS on a plane and (r, z) crowns"),
+    "droplets": ("pipeline.stages.droplets_cmd", "connected-component labelling of liquid droplets"),
+    "tree": ("pipeline.stages.tree_cmd", "fragmentation tree, breakup activity (eq 10), q-spectrum"),
+    "spray": ("pipeline.stages.spray_cmd", "time-averaged spray maps on (r, z), SMD (eq 17)"),
+    "momentum": ("pipeline.stages.momentum_cmd", "axial/angular momentum flux through axial slices"),
+    "spectra": ("pipeline.stages.spectra_cmd", "cross-spectral densities of probes and spray slices"),
+    "ftle": ("pipeline.stages.ftle_cmd", "finite-time Lyapunov exponent from particle ids (eq 11)"),
+    "nondim": ("pipeline.stages.nondim_cmd", "non-dimensional numbers (eqs 13-16, Table 3)"),
 }
 
 

@@ -44,7 +44,8 @@ class Strict(BaseModel):
 
 
 #: The paper's materials (section 5). mu_l: the paper prints "0.2 uPa s"; 0.2 Pa s
-#: is what gives its Oh = 1.01 (eq 14 with D_h,l = 1 mm), so that is used.
+#: is what gives its Oh = 1.01 (eq 14 with the liquid duct height, 0.5 mm, as the
+#: length: 0.2 / sqrt(1233 * 5e-4 * 0.0636) = 1.01), so that is used.
 PHASE_PRESETS = {
     "paper_gas": dict(rho0=13.2, mu=18.61e-6, gamma=1.0, c=340.0, sigma=0.0),
     "paper_liquid": dict(rho0=1233.0, mu=0.2, gamma=7.0, c=340.0, sigma=0.0636),
@@ -91,6 +92,9 @@ class Shifting(Strict):
 
 class Physics(Strict):
     viscosity: bool = Field(True, description="Cleary viscous force, eq 5b with Szewc mean viscosity eq 6")
+    viscosity_model: Literal["cleary", "morris"] = Field(
+        "cleary", description="cleary: eq 5b (conserves angular momentum, the paper's); morris: "
+        "Morris, Fox & Zhu 1997 (exact second kernel moment on a lattice at h = dx)")
     density: Literal["summation", "continuity"] = Field(
         "summation", description="summation (eq 3, the paper's) or continuity with the delta-SPH "
         "diffusive term (Molteni & Colagrossi 2009; with shifting this is delta+-SPH, Sun et al. 2017)")

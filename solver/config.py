@@ -47,6 +47,7 @@ class SolverConfig:
     output_interval: float
     kernel: str = "quintic"
     viscosity: bool = True
+    viscosity_model: str = "cleary"  # eq 5b (paper) | "morris" (Morris et al. 1997)
     density: str = "summation"  # eq 3 (paper) | "continuity" (delta-SPH)
     delta: float = 0.1  # delta-SPH diffusion coefficient (continuity density only)
     gravity: tuple[float, ...] | None = None

@@ -23,13 +23,13 @@ from .terms.density import continuity_pair, delta_diffusion_pair, make_summation
 from .terms.eos import apply_eos
 from .terms.pressure import pressure_pair
 from .terms.shifting import shifting_weight
-from .terms.viscosity import cleary_pair, szewc_mean_viscosity
+from .terms.viscosity import cleary_pair, morris_pair, szewc_mean_viscosity
 from .timestep import eq9_limits, time_step
 
 _PASS_CACHE: dict = {}
 
 
-def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: bool,
+def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shifting: bool,
                     continuity: bool):
     """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v) / rho_a + g (eq 4);
     with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`; with the
@@ -39,7 +39,9 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
         return _PASS_CACHE[key]
     kern = get_kernel(kernel_name)
     w, dw = kern.w, kern.dw
-    VISC, GRAV, SHIFT, CONT = viscosity, gravity, shifting, continuity
+    VISC = viscosity is not None
+    MORRIS = viscosity == "morris"
+    GRAV, SHIFT, CONT = gravity, shifting, continuity
 
     @nb.njit(cache=True, parallel=True, fastmath=False)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
@@ -83,7 +85,13 @@ def make_force_pass(kernel_name: str, viscosity: bool, gravity: bool, shifting: 
                     drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
                 if VISC:
                     mu_ab = szewc_mean_viscosity(rho[i], rho[j], nu_i, mu[phase[j]] / rho[j])
-                    s += cleary_pair(K, vol[j], mu_ab, u0 * d0 + u1 * d1 + u2 * d2, r2, eta2)
+                    if MORRIS:
+                        sm = morris_pair(vol[j], mu_ab, r2, gw, eta2)
+                        ai0 += sm * u0
+                        ai1 += sm * u1
+                        ai2 += sm * u2
+                    else:
+                        s += cleary_pair(K, vol[j], mu_ab, u0 * d0 + u1 * d1 + u2 * d2, r2, eta2)
                 s *= gw
                 ai0 += s * d0
                 ai1 += s * d1
@@ -148,7 +156,8 @@ class Scheme:
         self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
         self.density_pass = make_summation_density(kern.w)
         self.continuity = cfg.density == "continuity"
-        self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity, cfg.gravity is not None,
+        self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity_model if cfg.viscosity else None,
+                                          cfg.gravity is not None,
                                           cfg.shifting is not None, self.continuity)
         self.K = 2.0 * (cfg.dim + 2)
         self.eta2 = 0.01 * cfg.h**2

@@ -17,6 +17,7 @@ RESULT_KEYS = ("case", "dim", "resolution", "n_particles", "n_steps", "wall_s",
 CASES = {
     "taylor-green": "pipeline.validation.taylor_green",
     "shear-wave": "pipeline.validation.shear_wave",
+    "shear-wave-cleary": "pipeline.validation.shear_wave",
     "rest-state": "pipeline.validation.rest_state",
 }
 

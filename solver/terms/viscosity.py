@@ -19,3 +19,15 @@ def cleary_pair(K, vol_b, mu_ab, u_dot_r, r2, eta2):
     (Monaghan 2005, sec. 6.2); eta^2 = 0.01 h^2 guards r -> 0.
     """
     return K * vol_b * mu_ab * u_dot_r / (r2 + eta2)
+
+
+@nb.njit(cache=True, inline="always")
+def morris_pair(vol_b, mu_ab, r2, gw, eta2):
+    """Scalar s with f_a,v += s u_ab (Morris, Fox & Zhu 1997, JCP 136:214, eq. 8):
+    f_a,v = sum_b V_b 2 mu_ab (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) u_ab,
+    with r_ab . grad_a W_ab = r^2 gw. Only the kernel's second moment enters, which a
+    Cartesian lattice reproduces at h = dx (eq 5b's fourth moment it does not: its
+    shear component is 17 % (2D) / 12 % (3D) low there); it does not conserve angular
+    momentum exactly, which eq 5b does.
+    """
+    return 2.0 * vol_b * mu_ab * r2 * gw / (r2 + eta2)

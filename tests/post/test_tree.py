@@ -2,7 +2,6 @@
 
 import math
 
-import networkx as nx
 import numpy as np
 import pytest
 
@@ -67,6 +66,7 @@ def test_scripted_tree(scripted_run):
 
 
 def test_write_tree_graphml(scripted_run, tmp_path):
+    nx = pytest.importorskip("networkx")  # only to read the GraphML back
     out = tmp_path / "tree.h5"
     s = write_tree(scripted_run, out, png=tmp_path / "tree.png")
     assert (s["n_breakup"], s["n_coalescence"], s["max_generation"]) == (2, 1, 2)
