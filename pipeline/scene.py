@@ -127,14 +127,29 @@ class VelocityField(Strict):
     profile: Literal["zero", "taylor_green", "shear_wave"] = Field(
         "zero", description="analytic initial velocity: taylor_green (2D), shear_wave u_x = U sin(2 pi z / L)")
     U: Velocity = Field(1.0, description="velocity scale [m/s]")
-    pressure: bool = Field(True, description="start from the flow's exact pressure (taylor_green), set "
-                           "through the particle masses so that summation density and eq 7 give it")
+    pressure: bool = Field(True, description="start from the flow's exact pressure (taylor_green; "
+                           "hydrostatic under gravity), through the particle densities and masses")
+
+
+class WallSide(Strict):
+    """Wall layers (thickness >= R = 3h) outside one face of the domain box."""
+
+    side: Literal["x-", "x+", "y-", "y+", "z-", "z+"] = Field(description="face of the domain box")
+    slip: bool = Field(False, description="zero tangential stress instead of no-slip")
+    velocity: list[Velocity] | None = Field(None, description="wall velocity u_w [m/s] (moving wall)")
+
+
+class Box(Strict):
+    lo: list[Length]
+    hi: list[Length]
 
 
 class Initial(Strict):
     fill: Literal["box", "file"] = Field("box", description="box: cell-centred lattice filling the domain; file: particle file")
     path: str | None = Field(None, description="particle file (data layout) when fill = file")
     phase: str | None = Field(None, description="phase of the lattice particles (default: the first phase)")
+    fluid_box: Box | None = Field(None, description="part of the domain filled with fluid (default: all)")
+    walls: list[WallSide] = Field(default_factory=list, description="wall layers around the domain box")
     velocity: VelocityField = Field(default_factory=VelocityField)
     perturb: float = Field(0.0, ge=0, lt=0.5, description="random lattice perturbation [dx], seeded")
     seed: int = Field(0, description="seed of the perturbation")
@@ -172,6 +187,15 @@ class Scene(Strict):
                 raise ValueError(f"domain.hi[{k}] must exceed domain.lo[{k}]")
         if self.physics.gravity is not None and len(self.physics.gravity) != d:
             raise ValueError(f"physics.gravity needs {d} entries for dim = {d}")
+        for w in self.initial.walls:
+            axis = "xyz".index(w.side[0])
+            if axis >= d:
+                raise ValueError(f"initial.walls: side {w.side!r} does not exist in {d}D")
+            if self.domain.periodic[axis]:
+                raise ValueError(f"initial.walls: side {w.side!r} is on periodic axis {axis}; "
+                                 "set domain.periodic false there")
+            if w.velocity is not None and len(w.velocity) != d:
+                raise ValueError(f"initial.walls {w.side}: velocity needs {d} entries")
         if self.initial.fill == "file" and not self.initial.path:
             raise ValueError("initial.path is required when initial.fill = file")
         names = [p.name for p in self.phases]

@@ -25,13 +25,14 @@ def solver_config(scene: Scene) -> SolverConfig:
         box=Box.make(scene.domain.lo, scene.domain.hi, scene.domain.periodic),
         phases=PhaseTable.from_rows([p.model_dump() for p in scene.phases]),
         t_end=t.t_end, output_interval=t.output_interval, kernel=scene.kernel,
-        viscosity=scene.physics.viscosity, density=scene.physics.density, delta=scene.physics.delta,
+        viscosity=scene.physics.viscosity, viscosity_model=scene.physics.viscosity_model, density=scene.physics.density, delta=scene.physics.delta,
         gravity=None if scene.physics.gravity is None else tuple(scene.physics.gravity),
         surface_tension=scene.physics.surface_tension,
         shifting=ShiftingParams(sh.A, sh.n, sh.max_displacement, sh.velocity_correction) if sh.enabled else None,
         C=(t.C1, t.C2, t.C3, t.C4), dt_fixed=t.dt_fixed, dt_collapse=t.dt_collapse,
         checkpoint_every=scene.output.checkpoint_every, keep_checkpoints=scene.output.keep_checkpoints,
         sort_every=scene.output.sort_every, output_fields=tuple(scene.output.fields),
+        wall_slip=tuple(w.slip for w in scene.initial.walls),
     )
 
 
@@ -48,15 +49,25 @@ def lattice_kernel_sum(dim: int, h: float, dx: float, kernel: str = "quintic") -
 
 
 def _exact_pressure(scene: Scene, x: np.ndarray) -> np.ndarray | None:
-    """The analytic pressure of the initial flow, or None where it is uniform."""
+    """The analytic pressure of the initial state (above p_back), or None where uniform:
+    Taylor-Green's, or hydrostatic p = rho0 g . (x - x_s) below the fluid's top x_s."""
     prof = scene.initial.velocity
-    if prof.profile != "taylor_green" or not prof.pressure:
+    if not prof.pressure:
         return None
     lo = np.asarray(scene.domain.lo)
     L = np.asarray(scene.domain.hi) - lo
     rho0 = scene.phases[scene.phase_index(scene.initial.phase)].rho0
-    X, Y = 4 * np.pi * (x[:, 0] - lo[0]) / L[0], 4 * np.pi * (x[:, 1] - lo[1]) / L[1]
-    return -0.25 * rho0 * prof.U**2 * (np.cos(X) + np.cos(Y))
+    if prof.profile == "taylor_green":
+        X, Y = 4 * np.pi * (x[:, 0] - lo[0]) / L[0], 4 * np.pi * (x[:, 1] - lo[1]) / L[1]
+        return -0.25 * rho0 * prof.U**2 * (np.cos(X) + np.cos(Y))
+    g = scene.physics.gravity
+    if g is not None and any(scene.initial.walls):
+        # no mean pressure gradient can stand along a periodic axis
+        g = np.where(scene.domain.periodic, 0.0, np.asarray(g, float))
+        fb = scene.initial.fluid_box or scene.domain
+        top = np.where(g < 0, fb.hi, fb.lo)
+        return rho0 * ((x - top) @ g)
+    return None
 
 
 def _initial_velocity(scene: Scene, x: np.ndarray) -> np.ndarray:
@@ -77,29 +88,62 @@ def _initial_velocity(scene: Scene, x: np.ndarray) -> np.ndarray:
 
 
 def box_lattice(scene: Scene) -> ParticleSet:
-    """Cell-centred lattice filling the domain at spacing dx. The mass makes the
-    summation density of a perfect lattice exactly rho0, so the rest state has p = p_back."""
-    lo = np.asarray(scene.domain.lo)
-    L = np.asarray(scene.domain.hi) - lo
-    counts = np.rint(L / scene.dx).astype(int)
-    for k in range(scene.dim):
-        if scene.domain.periodic[k] and abs(counts[k] * scene.dx - L[k]) > 1e-9 * L[k]:
-            raise SceneError(f"key 'dx': {scene.dx:g} m does not divide the periodic length "
-                             f"{L[k]:g} m of axis {k}; choose dx = L / n")
-    axes = [lo[k] + (np.arange(counts[k]) + 0.5) * scene.dx for k in range(scene.dim)]
-    x = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, scene.dim)
+    """Cell-centred lattice at spacing dx: fluid in ``initial.fluid_box`` (default the
+    domain), wall layers of thickness >= R = 3h outside the faces in ``initial.walls``
+    (their index is the particle ``group``; corners go to the first side listed).
+    Masses make the summation density of a perfect lattice exactly rho0 (or the density
+    of the initial pressure), so a rest state starts at p = p_back."""
     ini = scene.initial
+    lo = np.asarray(scene.domain.lo, float)
+    hi = np.asarray(scene.domain.hi, float)
+    L = hi - lo
+    dx = scene.dx
+    counts = np.rint(L / dx).astype(int)
+    for k in range(scene.dim):
+        if abs(counts[k] * dx - L[k]) > 1e-9 * L[k] and (scene.domain.periodic[k] or ini.walls):
+            raise SceneError(f"key 'dx': {dx:g} m does not divide the length {L[k]:g} m of axis {k} "
+                             "(periodic or walled); choose dx = L / n")
+    nlay = int(math.ceil(get_kernel(scene.kernel).support * scene.h / dx - 1e-9))
+    below = np.zeros(scene.dim, int)
+    above = np.zeros(scene.dim, int)
+    for w in ini.walls:
+        k = "xyz".index(w.side[0])
+        (below if w.side[1] == "-" else above)[k] = nlay
+    axes = [lo[k] + (np.arange(-below[k], counts[k] + above[k]) + 0.5) * dx for k in range(scene.dim)]
+    x = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, scene.dim)
+    inside = np.all((x > lo) & (x < hi), axis=1)
+    group = np.full(len(x), -1, np.int32)
+    for gi, w in reversed(list(enumerate(ini.walls))):
+        k = "xyz".index(w.side[0])
+        out = x[:, k] < lo[k] if w.side[1] == "-" else x[:, k] > hi[k]
+        group[out] = gi
+    fb = ini.fluid_box
+    fluid = inside if fb is None else inside & np.all((x > np.asarray(fb.lo)) & (x < np.asarray(fb.hi)), axis=1)
+    keep = fluid | (group >= 0)
+    x, group, fluid = x[keep], group[keep], fluid[keep]
     if ini.perturb > 0:
         rng = np.random.default_rng(ini.seed)
-        x += ini.perturb * scene.dx * rng.uniform(-1, 1, x.shape)
+        x[fluid] += ini.perturb * dx * rng.uniform(-1, 1, (int(fluid.sum()), scene.dim))
     iphase = scene.phase_index(ini.phase)
     ph = scene.phases[iphase]
     rho = np.full(len(x), ph.rho0)
     dp = _exact_pressure(scene, x)
     if dp is not None:  # invert eq 7 for the density that carries p_back + dp
+        dp = np.where(fluid, dp, 0.0)
         rho = ph.rho0 * (1.0 + ph.gamma * dp / (ph.rho0 * ph.c**2)) ** (1.0 / ph.gamma)
-    m = rho / lattice_kernel_sum(scene.dim, scene.h, scene.dx, scene.kernel)
-    return ParticleSet.create(x, m, v=_initial_velocity(scene, x), rho=rho, phase=iphase, kind=Kind.FLUID)
+    if scene.physics.density == "continuity":
+        m = rho * dx**scene.dim
+    else:
+        m = rho / lattice_kernel_sum(scene.dim, scene.h, dx, scene.kernel)
+    v = np.where(fluid[:, None], _initial_velocity(scene, x), 0.0)
+    for gi, w in enumerate(ini.walls):
+        if w.velocity is not None:
+            v[group == gi] = w.velocity
+    kind = np.where(fluid, Kind.FLUID, Kind.WALL).astype(np.int8)
+    ps = ParticleSet.create(x, m, v=v, rho=rho, phase=iphase, kind=kind)
+    if ini.walls:
+        ps.extra["group"] = group
+    return ps
 
 
 def initial_particles(scene: Scene, scene_path: Path | None = None) -> ParticleSet:

@@ -60,3 +60,5 @@ class SolverConfig:
     keep_checkpoints: int = 2
     sort_every: int = 20
     output_fields: tuple[str, ...] = field(default_factory=tuple)
+    #: per wall group (``extra['group']`` of wall particles): True = slip, False = no-slip
+    wall_slip: tuple[bool, ...] = field(default_factory=tuple)

@@ -29,6 +29,7 @@ def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
         for k in range(dim):
             if kind[i] == 0:
                 v[i, k] += 0.5 * dt * a[i, k]
+            if kind[i] <= 1:  # fluid, and walls moving at their prescribed velocity
                 x[i, k] += dt * v[i, k]
                 if periodic[k]:
                     x[i, k] = lo[k] + (x[i, k] - lo[k]) % length[k]

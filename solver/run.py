@@ -13,6 +13,7 @@ import time as _time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from . import __version__
@@ -24,6 +25,16 @@ from .neighbours import cell_order
 from .particles import Kind, ParticleSet
 from .scheme import Scheme
 from .timestep import time_step
+
+
+#: below this many particles per thread, a parallel region's fork/join costs more than
+#: its work (measured: 260 particles, 0.8 ms/step on 1 thread, 47 ms/step on 2 threads
+#: of a loaded 2-core machine), so small runs use fewer threads
+MIN_PARTICLES_PER_THREAD = 4000
+
+
+def threads_for(n_particles: int) -> int:
+    return max(1, min(numba.get_num_threads(), n_particles // MIN_PARTICLES_PER_THREAD))
 
 
 class SolverDiverged(RuntimeError):
@@ -144,6 +155,8 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
         write_xdmf(rundir)
         _checkpoint(rundir, ps, state, cfg)
 
+    threads_before = numba.get_num_threads()
+    numba.set_num_threads(threads_for(ps.n))
     prog = Progress(cfg.t_end, enabled=progress)
     wall0 = _time.perf_counter()
     first_step_s = 0.0
@@ -186,6 +199,7 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
         _checkpoint(rundir, ps, state, cfg)
     finally:
         prog.close()
+        numba.set_num_threads(threads_before)
     wall = _time.perf_counter() - wall0
     return RunStats(ps.n, nsteps, wall, first_step_s, psteps, pairs)
 

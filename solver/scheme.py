@@ -23,6 +23,7 @@ from .terms.density import continuity_pair, delta_diffusion_pair, make_summation
 from .terms.eos import apply_eos
 from .terms.pressure import pressure_pair
 from .terms.shifting import shifting_weight
+from .terms.walls import make_wall_state
 from .terms.viscosity import cleary_pair, morris_pair, szewc_mean_viscosity
 from .timestep import eq9_limits, time_step
 
@@ -45,8 +46,8 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
 
     @nb.njit(cache=True, parallel=True, fastmath=False)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
-                   periodic, K, eta2, g, w_dx, shift_A, shift_n, delta, c_phase, acc, gradc,
-                   gradv, drho):
+                   periodic, K, eta2, g, w_dx, shift_A, shift_n, delta, c_phase, v_visc, noslip,
+                   acc, gradc, gradv, drho):
         n, dim = x.shape
         for i in nb.prange(n):
             if kind[i] != 0:
@@ -76,22 +77,29 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
                 r = math.sqrt(r2)
                 gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
                 s = pressure_pair(p[i], p[j], vol[j])
-                if VISC or CONT or SHIFT:
+                if CONT or SHIFT:
                     u0 = vi0 - v[j, 0]
                     u1 = vi1 - v[j, 1] if dim > 1 else 0.0
                     u2 = vi2 - v[j, 2] if dim > 2 else 0.0
                 if CONT:
                     drho_i += continuity_pair(rho[i], vol[j], (u0 * d0 + u1 * d1 + u2 * d2) * gw)
-                    drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
-                if VISC:
+                    # walls take part: their Adami density continues the hydrostatic profile,
+                    # so the one-sided sum of the Molteni term does not erode it
+                    if kind[j] <= 1:
+                        drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
+                if VISC and noslip[j]:
+                    # v_visc: v, or the virtual no-slip velocity of a wall (terms.walls)
+                    w0 = vi0 - v_visc[j, 0]
+                    w1 = vi1 - v_visc[j, 1] if dim > 1 else 0.0
+                    w2 = vi2 - v_visc[j, 2] if dim > 2 else 0.0
                     mu_ab = szewc_mean_viscosity(rho[i], rho[j], nu_i, mu[phase[j]] / rho[j])
                     if MORRIS:
                         sm = morris_pair(vol[j], mu_ab, r2, gw, eta2)
-                        ai0 += sm * u0
-                        ai1 += sm * u1
-                        ai2 += sm * u2
+                        ai0 += sm * w0
+                        ai1 += sm * w1
+                        ai2 += sm * w2
                     else:
-                        s += cleary_pair(K, vol[j], mu_ab, u0 * d0 + u1 * d1 + u2 * d2, r2, eta2)
+                        s += cleary_pair(K, vol[j], mu_ab, w0 * d0 + w1 * d1 + w2 * d2, r2, eta2)
                 s *= gw
                 ai0 += s * d0
                 ai1 += s * d1
@@ -155,6 +163,8 @@ class Scheme:
         self.norm = kern.norm(cfg.dim, cfg.h)
         self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
         self.density_pass = make_summation_density(kern.w)
+        self.wall_state = make_wall_state(kern.w)
+        self.slip = np.asarray(cfg.wall_slip, dtype=np.bool_)
         self.continuity = cfg.density == "continuity"
         self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity_model if cfg.viscosity else None,
                                           cfg.gravity is not None,
@@ -162,6 +172,10 @@ class Scheme:
         self.K = 2.0 * (cfg.dim + 2)
         self.eta2 = 0.01 * cfg.h**2
         self.g = np.zeros(cfg.dim) if cfg.gravity is None else np.asarray(cfg.gravity, float)
+        # the body force that wall pressure (Adami eq. 27) balances: along a periodic
+        # axis no mean pressure gradient exists (a body-force driven channel), so that
+        # component is balanced by wall shear, not pressure
+        self.g_wall = np.where(cfg.box.periodic, 0.0, self.g)
         self.w_dx = float(kern.w(cfg.dx, cfg.h, self.norm))
         sh = cfg.shifting
         self.shift_A = sh.A if sh else 0.0
@@ -185,6 +199,18 @@ class Scheme:
             self.density_pass(ps.x, ps.m, nl.nbr, nl.count, cfg.h, self.norm, box.length,
                               box.periodic, ps.rho, ps.vol)
         apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
+        walls = ps.kind == Kind.WALL
+        noslip = np.ones(ps.n, np.int8)
+        if walls.any():
+            v_visc = np.empty_like(v_eval)
+            self.wall_state(ps.x, v_eval, ps.rho, ps.p, ps.m, ps.vol, ps.kind, ps.phase, nl.nbr,
+                            nl.count, cfg.h, self.norm, box.length, box.periodic, self.g_wall, ph.rho0,
+                            ph.c, ph.gamma, ph.p_back, v_visc)
+            if self.slip.any():
+                group = ps.extra["group"]
+                noslip[walls] = ~self.slip[group[walls]]
+        else:
+            v_visc = v_eval
         acc = ps.extra.setdefault("a", np.zeros((ps.n, cfg.dim)))
         shape_c = (ps.n, cfg.dim) if cfg.shifting else (0, cfg.dim)
         gradc = np.empty(shape_c)
@@ -193,7 +219,7 @@ class Scheme:
         self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
                         nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
                         self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
-                        acc, gradc, gradv, drho)
+                        v_visc, noslip, acc, gradc, gradv, drho)
         limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
                             ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)
         # pairs really evaluated: neighbour search candidates aside, density + force passes

@@ -19,6 +19,8 @@ CASES = {
     "shear-wave": "pipeline.validation.shear_wave",
     "shear-wave-cleary": "pipeline.validation.shear_wave",
     "rest-state": "pipeline.validation.rest_state",
+    "poiseuille": "pipeline.validation.poiseuille",
+    "hydrostatic": "pipeline.validation.hydrostatic",
 }
 
 

@@ -1,0 +1,83 @@
+"""Solid walls: layers of wall particles (thickness >= R) that complete the kernel
+support, with the generalized wall boundary condition of Adami, Hu & Adams (2012),
+JCP 231:7057, eqs. 22-28:
+
+    p_w  = [ sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf ] / sum_f W_wf   (eq. 27)
+    rho_w from p_w through the EOS of the wall particle's phase (eq 7 inverted),
+    u~_w = 2 u_w - sum_f u_f W_wf / sum_f W_wf                                   (eq. 22-23)
+
+u~_w is the virtual wall velocity of the no-slip condition (the Takeda/Morris idea,
+paper Fig 3: extrapolated from the fluid so the shear stress decelerates near-wall
+fluid, also for walls moving at u_w); it enters the viscous term only. Slip walls
+(zero tangential stress) take no part in the viscous term.
+"""
+
+import math
+
+import numba as nb
+
+from ..neighbours import min_image
+
+
+@nb.njit(cache=True, inline="always")
+def eos_density(p, rho0, c, gamma, p_back):
+    """Eq 7 solved for rho; clipped at 1e-3 rho0 so a strong suction stays finite."""
+    if gamma == 1.0:
+        rho = rho0 + (p - p_back) / (c * c)
+    else:
+        base = 1.0 + gamma * (p - p_back) / (rho0 * c * c)
+        rho = rho0 * base ** (1.0 / gamma) if base > 0.0 else 0.0
+    return max(rho, 1e-3 * rho0)
+
+
+def make_wall_state(w):
+    @nb.njit(cache=True, parallel=True)
+    def wall_state(x, v, rho, p, m, vol, kind, phase, nbr, count, h, norm, length, periodic,
+                   g, rho0, c, gamma, p_back, v_visc):
+        """Fill p, rho, vol of wall particles (kind 1) by eq. 27 and their virtual
+        no-slip velocity ``v_visc`` (eq. 22); other rows of v_visc copy v."""
+        n, dim = x.shape
+        for i in nb.prange(n):
+            for k in range(dim):
+                v_visc[i, k] = v[i, k]
+            if kind[i] != 1:
+                continue
+            sw = 0.0
+            sp = 0.0
+            u0 = 0.0
+            u1 = 0.0
+            u2 = 0.0
+            for jj in range(count[i]):
+                j = nbr[i, jj]
+                if kind[j] != 0:
+                    continue
+                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
+                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
+                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                wij = w(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), h, norm)
+                gr = g[0] * d0
+                if dim > 1:
+                    gr += g[1] * d1
+                if dim > 2:
+                    gr += g[2] * d2
+                sw += wij
+                sp += (p[j] + rho[j] * gr) * wij
+                u0 += v[j, 0] * wij
+                if dim > 1:
+                    u1 += v[j, 1] * wij
+                if dim > 2:
+                    u2 += v[j, 2] * wij
+            k_ = phase[i]
+            if sw > 0.0:
+                p[i] = sp / sw
+                v_visc[i, 0] = 2.0 * v[i, 0] - u0 / sw
+                if dim > 1:
+                    v_visc[i, 1] = 2.0 * v[i, 1] - u1 / sw
+                if dim > 2:
+                    v_visc[i, 2] = 2.0 * v[i, 2] - u2 / sw
+            else:
+                p[i] = p_back[k_]
+            rho[i] = eos_density(p[i], rho0[k_], c[k_], gamma[k_], p_back[k_])
+            vol[i] = m[i] / rho[i]
+
+    return wall_state
