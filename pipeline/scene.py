@@ -90,6 +90,13 @@ class Shifting(Strict):
     velocity_correction: bool = Field(True, description="Taylor-correct v by grad(v).dr after a shift")
 
 
+class PhasePair(Strict):
+    """Surface tension of one pair of phases (overrides max(sigma_a, sigma_b))."""
+
+    phases: list[str] = Field(min_length=2, max_length=2, description="the two phase names")
+    sigma: SurfaceTension = Field(ge=0, description="surface tension of the pair [N/m]")
+
+
 class Physics(Strict):
     viscosity: bool = Field(True, description="Cleary viscous force, eq 5b with Szewc mean viscosity eq 6")
     viscosity_model: Literal["cleary", "morris"] = Field(
@@ -99,7 +106,14 @@ class Physics(Strict):
         "summation", description="summation (eq 3, the paper's) or continuity with the delta-SPH "
         "diffusive term (Molteni & Colagrossi 2009; with shifting this is delta+-SPH, Sun et al. 2017)")
     delta: float = Field(0.1, ge=0, le=1, description="delta-SPH diffusion coefficient (continuity only)")
-    surface_tension: bool = Field(False, description="CSF surface tension, eq 5d")
+    surface_tension: bool = Field(False, description="CSF surface tension, eq 5d (Adami, Hu & Adams 2010)")
+    surface_tension_pairs: list[PhasePair] = Field(
+        default_factory=list, description="per phase-pair surface tension [N/m]; a pair not "
+        "listed has max(sigma_a, sigma_b) of its phases")
+    interface_pressure: Literal["hu_adams", "eq5a"] = Field(
+        "hu_adams", description="pressure force between particles of different phases: hu_adams "
+        "= the density-weighted (blended) inter-particle pressure of Hu & Adams 2006, eq 5a = "
+        "the paper's single-phase form everywhere")
     gravity: list[Acceleration] | None = Field(None, description="body acceleration vector [m/s^2], null = off")
     shifting: Shifting = Field(default_factory=Shifting)
 
@@ -124,9 +138,12 @@ class Output(Strict):
 
 
 class VelocityField(Strict):
-    profile: Literal["zero", "taylor_green", "shear_wave"] = Field(
-        "zero", description="analytic initial velocity: taylor_green (2D), shear_wave u_x = U sin(2 pi z / L)")
+    profile: Literal["zero", "taylor_green", "shear_wave", "oscillating_drop"] = Field(
+        "zero", description="analytic initial velocity: taylor_green (2D), shear_wave u_x = U sin(2 pi z / L), "
+        "oscillating_drop (2D, Adami 2010 sec. 4.2: u = U x/r0 (1 - y^2/(r0 r)) e^(-r/r0), "
+        "v = -U y/r0 (1 - x^2/(r0 r)) e^(-r/r0) about the domain centre)")
     U: Velocity = Field(1.0, description="velocity scale [m/s]")
+    r0: Length = Field(0.05, gt=0, description="decay length of the oscillating_drop profile [m]")
     pressure: bool = Field(True, description="start from the flow's exact pressure (taylor_green; "
                            "hydrostatic under gravity), through the particle densities and masses")
 
@@ -139,9 +156,80 @@ class WallSide(Strict):
     velocity: list[Velocity] | None = Field(None, description="wall velocity u_w [m/s] (moving wall)")
 
 
+class InletVelocity(Strict):
+    """Imposed inlet velocity (paper section 5)."""
+
+    profile: Literal["uniform", "laminar", "turbulent"] = Field(
+        "laminar", description="axial profile: laminar (parabolic/annular Poiseuille), turbulent "
+        "(mean 1/7 power law, no fluctuations) or uniform")
+    U: Velocity = Field(description="bulk (area-mean) axial velocity [m/s], > 0")
+    swirl: float = Field(0.0, ge=-5, le=5, description="swirl number S_w of eq 12 (3D; < 0 counter-rotates)")
+    centre: list[Length] | None = Field(None, description="point on the pipe/annulus axis (3D) [m]")
+    r_in: Length = Field(0.0, ge=0, description="inner radius of an annular inlet (0: pipe) [m]")
+    r_out: Length | None = Field(None, gt=0, description="outer radius of a pipe/annular inlet (3D) [m]")
+    boundary_layer: Length | None = Field(None, gt=0, description="swirl boundary-layer thickness "
+                                          "(default: 10 % of the gap) [m]")
+
+
+class Permeable(Strict):
+    """An inlet or outlet: markers on an axis-aligned plane, buffers behind it."""
+
+    name: str = Field(description="patch name (used in messages and mass balance)")
+    type: Literal["inlet", "outlet"]
+    axis: Literal["x", "y", "z"] = Field(description="the plane is axis = position")
+    position: Length = Field(description="plane position [m]")
+    normal: list[float] = Field(description="unit marker normal, pointing into the domain")
+    region: "Box" = Field(description="box bounding the patch face (its extent along axis is ignored)")
+    phase: str | None = Field(None, description="phase injected (inlet) / expected (default: first)")
+    velocity: InletVelocity | None = Field(None, description="inlet only: imposed velocity")
+    pressure: Pressure | None = Field(None, description="outlet only: imposed pressure [Pa]")
+    damping_time: Time | None = Field(None, gt=0, description="time average of the non-reflecting "
+                                      "references (default: 20 acoustic times of the buffer, 20 R / c) [s]")
+
+
 class Box(Strict):
     lo: list[Length]
     hi: list[Length]
+
+
+class _Region(Strict):
+    phase: str = Field(description="phase of the lattice particles inside the region")
+    velocity: list[Velocity] | None = Field(None, description="initial velocity of the region's "
+                                            "fluid particles [m/s] (default: initial.velocity)")
+
+
+class BoxRegion(_Region):
+    shape: Literal["box"]
+    lo: list[Length] = Field(description="lower corner [m]")
+    hi: list[Length] = Field(description="upper corner [m]")
+
+
+class CircleRegion(_Region):
+    shape: Literal["circle"]
+    centre: list[Length] = Field(description="centre [m]")
+    radius: Length = Field(gt=0, description="radius (a sphere in 3D) [m]")
+
+
+class BandRegion(_Region):
+    shape: Literal["band"]
+    axis: int = Field(ge=0, le=2, description="axis normal to the band")
+    lo: Length = Field(description="lower bound along axis [m]")
+    hi: Length = Field(description="upper bound along axis [m]")
+
+
+class SineRegion(_Region):
+    shape: Literal["sine"]
+    axis: int = Field(ge=0, le=2, description="axis normal to the interface (e.g. 1 = y)")
+    along: int = Field(0, ge=0, le=2, description="axis the interface undulates along")
+    level: Length = Field(description="mean interface position along axis [m]")
+    amplitude: Length = Field(description="interface amplitude A [m] (signed)")
+    wavelength: Length = Field(gt=0, description="interface wavelength [m]")
+    side: Literal["above", "below"] = Field(
+        "above", description="the region is where x_axis > (above) or < (below) "
+        "level + A sin(2 pi (x_along - lo_along) / wavelength)")
+
+
+Region = Annotated[BoxRegion | CircleRegion | BandRegion | SineRegion, Field(discriminator="shape")]
 
 
 class Initial(Strict):
@@ -150,6 +238,8 @@ class Initial(Strict):
     phase: str | None = Field(None, description="phase of the lattice particles (default: the first phase)")
     fluid_box: Box | None = Field(None, description="part of the domain filled with fluid (default: all)")
     walls: list[WallSide] = Field(default_factory=list, description="wall layers around the domain box")
+    regions: list[Region] = Field(default_factory=list, description="regions of other phases, applied in "
+                                  "order over the lattice (wall particles too): box, circle, band, sine")
     velocity: VelocityField = Field(default_factory=VelocityField)
     perturb: float = Field(0.0, ge=0, lt=0.5, description="random lattice perturbation [dx], seeded")
     seed: int = Field(0, description="seed of the perturbation")
@@ -167,6 +257,7 @@ class Scene(Strict):
     time: TimeControl
     output: Output = Field(default_factory=Output)
     initial: Initial = Field(default_factory=Initial)
+    boundaries: list[Permeable] = Field(default_factory=list, description="inlets and outlets")
 
     @field_validator("phases")
     @classmethod
@@ -196,13 +287,61 @@ class Scene(Strict):
                                  "set domain.periodic false there")
             if w.velocity is not None and len(w.velocity) != d:
                 raise ValueError(f"initial.walls {w.side}: velocity needs {d} entries")
+        for b in self.boundaries:
+            k = "xyz".index(b.axis)
+            where = f"boundaries patch {b.name!r}"
+            if k >= d or len(b.normal) != d:
+                raise ValueError(f"{where}: axis/normal do not fit dim = {d}")
+            want = [0.0] * d
+            if abs(abs(b.normal[k]) - 1.0) > 1e-12 or any(abs(b.normal[j]) > 1e-12 for j in range(d) if j != k):
+                raise ValueError(f"{where}: normal {b.normal} must be the unit vector +-e_{b.axis} "
+                                 "(planes are axis-aligned)")
+            sign = 1 if b.normal[k] > 0 else -1
+            probe = b.position + sign * 1e-9 * (self.domain.hi[k] - self.domain.lo[k])
+            if not (self.domain.lo[k] <= probe <= self.domain.hi[k]):
+                raise ValueError(f"{where}: the marker normal {b.normal} points out of the domain "
+                                 f"(plane {b.axis} = {b.position:g}); it must point into it")
+            if b.type == "outlet" and b.pressure is None:
+                raise ValueError(f"{where}: an outlet needs 'pressure' (the imposed pressure, Pa)")
+            if b.type == "outlet" and b.velocity is not None:
+                raise ValueError(f"{where}: an outlet takes no 'velocity' (it is recorded)")
+            if b.type == "inlet":
+                if b.velocity is None:
+                    raise ValueError(f"{where}: an inlet needs 'velocity'")
+                if b.velocity.U <= 0:
+                    raise ValueError(f"{where}: the inlet profile has a negative or zero flow rate "
+                                     f"(U = {b.velocity.U:g} m/s); U is the bulk velocity along the normal")
+                if d == 3 and b.velocity.r_out is None:
+                    raise ValueError(f"{where}: a 3D inlet needs velocity.r_out (and centre)")
+            if self.domain.periodic[k]:
+                raise ValueError(f"{where}: axis {b.axis} is periodic; a permeable patch needs a "
+                                 "non-periodic axis")
+            if b.phase is not None and b.phase not in [p.name for p in self.phases]:
+                raise ValueError(f"{where}: phase {b.phase!r} is not one of the phases")
         if self.initial.fill == "file" and not self.initial.path:
             raise ValueError("initial.path is required when initial.fill = file")
         names = [p.name for p in self.phases]
         if self.initial.phase is not None and self.initial.phase not in names:
             raise ValueError(f"initial.phase {self.initial.phase!r} is not one of the phases {names}")
-        if self.physics.surface_tension and not any(p.sigma > 0 for p in self.phases):
+        if self.physics.surface_tension and not (any(p.sigma > 0 for p in self.phases) or
+                                                 any(q.sigma > 0 for q in self.physics.surface_tension_pairs)):
             raise ValueError("physics.surface_tension is on but no phase has sigma > 0")
+        for q in self.physics.surface_tension_pairs:
+            for nm in q.phases:
+                if nm not in names:
+                    raise ValueError(f"physics.surface_tension_pairs: phase {nm!r} is not one of {names}")
+            if q.phases[0] == q.phases[1]:
+                raise ValueError(f"physics.surface_tension_pairs: a pair needs two different phases, got {q.phases}")
+        for i, r in enumerate(self.initial.regions):
+            key = f"initial.regions[{i}]"
+            if r.phase not in names:
+                raise ValueError(f"{key}.phase: {r.phase!r} is not one of the phases {names}")
+            for f in ("lo", "hi", "centre", "velocity"):
+                if isinstance(getattr(r, f, None), list) and len(getattr(r, f)) != d:
+                    raise ValueError(f"{key}.{f} needs {d} entries for dim = {d}")
+            for f in ("axis", "along"):
+                if getattr(r, f, 0) >= d:
+                    raise ValueError(f"{key}.{f}: axis {getattr(r, f)} does not exist in {d}D")
         if self.time.output_interval > self.time.t_end:
             raise ValueError("time.output_interval exceeds time.t_end")
         return self

@@ -14,6 +14,7 @@ from solver.neighbours import Box
 from solver.particles import Kind, ParticleSet
 from solver.run import RunStats, run
 
+from .permeable import patch_configs, permeable_particles
 from .scene import Scene, SceneError, load_scene
 
 
@@ -23,16 +24,19 @@ def solver_config(scene: Scene) -> SolverConfig:
     return SolverConfig(
         dim=scene.dim, dx=scene.dx, h=scene.h,
         box=Box.make(scene.domain.lo, scene.domain.hi, scene.domain.periodic),
-        phases=PhaseTable.from_rows([p.model_dump() for p in scene.phases]),
+        phases=PhaseTable.from_rows([p.model_dump() for p in scene.phases],
+                                    {tuple(q.phases): q.sigma for q in scene.physics.surface_tension_pairs}),
         t_end=t.t_end, output_interval=t.output_interval, kernel=scene.kernel,
         viscosity=scene.physics.viscosity, viscosity_model=scene.physics.viscosity_model, density=scene.physics.density, delta=scene.physics.delta,
         gravity=None if scene.physics.gravity is None else tuple(scene.physics.gravity),
         surface_tension=scene.physics.surface_tension,
+        interface_pressure=scene.physics.interface_pressure,
         shifting=ShiftingParams(sh.A, sh.n, sh.max_displacement, sh.velocity_correction) if sh.enabled else None,
         C=(t.C1, t.C2, t.C3, t.C4), dt_fixed=t.dt_fixed, dt_collapse=t.dt_collapse,
         checkpoint_every=scene.output.checkpoint_every, keep_checkpoints=scene.output.keep_checkpoints,
         sort_every=scene.output.sort_every, output_fields=tuple(scene.output.fields),
         wall_slip=tuple(w.slip for w in scene.initial.walls),
+        permeable=patch_configs(scene),
     )
 
 
@@ -48,6 +52,54 @@ def lattice_kernel_sum(dim: int, h: float, dx: float, kernel: str = "quintic") -
     return float(sum(k.w(float(ri), h, norm) for ri in r))
 
 
+def region_phases(scene: Scene, x: np.ndarray) -> np.ndarray:
+    """Phase index of each point: ``initial.phase`` (default the first phase), then each
+    of ``initial.regions`` in order over it (box, circle, band, sine interface)."""
+    phase = np.full(len(x), scene.phase_index(scene.initial.phase), np.int8)
+    for r, inside in zip(scene.initial.regions, region_masks(scene, x)):
+        phase[inside] = scene.phase_index(r.phase)
+    return phase
+
+
+def region_masks(scene: Scene, x: np.ndarray) -> list[np.ndarray]:
+    """Which points lie in each of ``initial.regions``."""
+    lo = np.asarray(scene.domain.lo, float)
+    out = []
+    for r in scene.initial.regions:
+        if r.shape == "box":
+            inside = np.all((x > np.asarray(r.lo)) & (x < np.asarray(r.hi)), axis=1)
+        elif r.shape == "circle":
+            inside = ((x - np.asarray(r.centre)) ** 2).sum(1) < r.radius**2
+        elif r.shape == "band":
+            inside = (x[:, r.axis] > r.lo) & (x[:, r.axis] < r.hi)
+        else:  # sine
+            y = r.level + r.amplitude * np.sin(2 * np.pi * (x[:, r.along] - lo[r.along]) / r.wavelength)
+            inside = x[:, r.axis] > y if r.side == "above" else x[:, r.axis] < y
+        out.append(inside)
+    return out
+
+
+def _hydrostatic_columns(scene: Scene, x: np.ndarray, rho0: np.ndarray, fluid: np.ndarray,
+                         g: np.ndarray) -> np.ndarray:
+    """p - p_back of a layered fluid at rest under gravity along one axis: the weight
+    sum_(above) rho0 |g| dx of the lattice column above each particle plus half its own
+    cell, integrated from the fluid's top (p = 0 there). Wall particles get 0."""
+    axis = int(np.flatnonzero(g)[0])
+    dx = scene.dx
+    up = -np.sign(g[axis])  # pressure grows against the direction of g
+    col = np.delete(np.rint(x / dx).astype(np.int64), axis, axis=1)
+    key = np.unique(col, axis=0, return_inverse=True)[1].ravel() if col.shape[1] else np.zeros(len(x), int)
+    dp = np.zeros(len(x))
+    w = np.where(fluid, rho0 * abs(g[axis]) * dx, 0.0)
+    order = np.lexsort((-up * x[:, axis], key))
+    ks, ws = key[order], w[order]
+    cs = np.cumsum(ws)
+    start = np.r_[0, np.flatnonzero(np.diff(ks)) + 1]
+    base = np.repeat(cs[start] - ws[start], np.diff(np.r_[start, len(ks)]))
+    dp[order] = cs - base - 0.5 * ws
+    return np.where(fluid, dp, 0.0)
+
+
 def _exact_pressure(scene: Scene, x: np.ndarray) -> np.ndarray | None:
     """The analytic pressure of the initial state (above p_back), or None where uniform:
     Taylor-Green's, or hydrostatic p = rho0 g . (x - x_s) below the fluid's top x_s."""
@@ -57,6 +109,11 @@ def _exact_pressure(scene: Scene, x: np.ndarray) -> np.ndarray | None:
     lo = np.asarray(scene.domain.lo)
     L = np.asarray(scene.domain.hi) - lo
     rho0 = scene.phases[scene.phase_index(scene.initial.phase)].rho0
+    if scene.initial.regions and scene.physics.gravity is not None and any(scene.initial.walls):
+        g = np.where(scene.domain.periodic, 0.0, np.asarray(scene.physics.gravity, float))
+        if np.count_nonzero(g) == 1:  # layered phases: integrate the column weight
+            rho0s = np.array([p.rho0 for p in scene.phases])[region_phases(scene, x)]
+            return _hydrostatic_columns(scene, x, rho0s, _inside(scene, x), g)
     if prof.profile == "taylor_green":
         X, Y = 4 * np.pi * (x[:, 0] - lo[0]) / L[0], 4 * np.pi * (x[:, 1] - lo[1]) / L[1]
         return -0.25 * rho0 * prof.U**2 * (np.cos(X) + np.cos(Y))
@@ -84,7 +141,23 @@ def _initial_velocity(scene: Scene, x: np.ndarray) -> np.ndarray:
     elif prof.profile == "shear_wave":
         z = 2 * np.pi * (x[:, -1] - lo[-1]) / L[-1]
         v[:, 0] = prof.U * np.sin(z)
+    elif prof.profile == "oscillating_drop":
+        if scene.dim != 2:
+            raise SceneError("initial.velocity.profile 'oscillating_drop' is a 2D flow: set dim: 2")
+        xc = x - (lo + 0.5 * L)
+        r = np.maximum(np.sqrt((xc**2).sum(1)), 1e-12 * L.max())
+        e = np.exp(-r / prof.r0)
+        v[:, 0] = prof.U * xc[:, 0] / prof.r0 * (1 - xc[:, 1] ** 2 / (prof.r0 * r)) * e
+        v[:, 1] = -prof.U * xc[:, 1] / prof.r0 * (1 - xc[:, 0] ** 2 / (prof.r0 * r)) * e
     return v
+
+
+def _inside(scene: Scene, x: np.ndarray) -> np.ndarray:
+    """Points inside the fluid box (default the domain), not in wall layers."""
+    lo, hi = np.asarray(scene.domain.lo, float), np.asarray(scene.domain.hi, float)
+    fb = scene.initial.fluid_box
+    ok = np.all((x > lo) & (x < hi), axis=1)
+    return ok if fb is None else ok & np.all((x > np.asarray(fb.lo)) & (x < np.asarray(fb.hi)), axis=1)
 
 
 def box_lattice(scene: Scene) -> ParticleSet:
@@ -109,6 +182,9 @@ def box_lattice(scene: Scene) -> ParticleSet:
     for w in ini.walls:
         k = "xyz".index(w.side[0])
         (below if w.side[1] == "-" else above)[k] = nlay
+    for b in scene.boundaries:  # walls continue alongside the buffer layers
+        k = "xyz".index(b.axis)
+        (below if b.normal[k] > 0 else above)[k] = nlay
     axes = [lo[k] + (np.arange(-below[k], counts[k] + above[k]) + 0.5) * dx for k in range(scene.dim)]
     x = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, scene.dim)
     inside = np.all((x > lo) & (x < hi), axis=1)
@@ -124,18 +200,25 @@ def box_lattice(scene: Scene) -> ParticleSet:
     if ini.perturb > 0:
         rng = np.random.default_rng(ini.seed)
         x[fluid] += ini.perturb * dx * rng.uniform(-1, 1, (int(fluid.sum()), scene.dim))
-    iphase = scene.phase_index(ini.phase)
-    ph = scene.phases[iphase]
-    rho = np.full(len(x), ph.rho0)
+    # each particle's phase: initial.phase, overridden by initial.regions (walls too, so
+    # a wall takes the phase of the fluid beside it)
+    iphase = region_phases(scene, x)
+    col = lambda k: np.array([getattr(p, k) for p in scene.phases], float)[iphase]
+    rho0, gamma, c = col("rho0"), col("gamma"), col("c")
+    rho = rho0.copy()
     dp = _exact_pressure(scene, x)
     if dp is not None:  # invert eq 7 for the density that carries p_back + dp
         dp = np.where(fluid, dp, 0.0)
-        rho = ph.rho0 * (1.0 + ph.gamma * dp / (ph.rho0 * ph.c**2)) ** (1.0 / ph.gamma)
-    if scene.physics.density == "continuity":
-        m = rho * dx**scene.dim
-    else:
-        m = rho / lattice_kernel_sum(scene.dim, scene.h, dx, scene.kernel)
-    v = np.where(fluid[:, None], _initial_velocity(scene, x), 0.0)
+        rho = rho0 * (1.0 + gamma * dp / (rho0 * c**2)) ** (1.0 / gamma)
+    ksum = lattice_kernel_sum(scene.dim, scene.h, dx, scene.kernel)
+    mass_of = (lambda iph, r: r * dx**scene.dim) if scene.physics.density == "continuity" else \
+        (lambda iph, r: r / ksum)
+    m = mass_of(iphase, rho)
+    v = _initial_velocity(scene, x)
+    for r, inside in zip(ini.regions, region_masks(scene, x)):
+        if r.velocity is not None:
+            v[inside] = r.velocity
+    v = np.where(fluid[:, None], v, 0.0)
     for gi, w in enumerate(ini.walls):
         if w.velocity is not None:
             v[group == gi] = w.velocity
@@ -143,6 +226,12 @@ def box_lattice(scene: Scene) -> ParticleSet:
     ps = ParticleSet.create(x, m, v=v, rho=rho, phase=iphase, kind=kind)
     if ini.walls:
         ps.extra["group"] = group
+    if scene.boundaries:
+        n = ps.n
+        ps.extra.update(patch=np.full(n, -1, np.int16), marker_id=np.full(n, -1, np.int64),
+                        normal=np.zeros((n, scene.dim)), u_imposed=np.zeros((n, scene.dim)),
+                        u_ref=np.zeros((n, scene.dim)), p_ref=np.zeros(n))
+        ps.append(permeable_particles(scene, ps.next_id, mass_of))
     return ps
 
 

@@ -20,12 +20,33 @@ class PhaseTable:
     c: np.ndarray
     p_back: np.ndarray
     sigma: np.ndarray
+    #: surface tension of each phase pair [N/m], symmetric, zero diagonal (CSF, eq 5d);
+    #: default sigma_ab = max(sigma_a, sigma_b) for a != b
+    sigma_pair: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.sigma_pair is None:
+            s = np.maximum.outer(self.sigma, self.sigma)
+            np.fill_diagonal(s, 0.0)
+            object.__setattr__(self, "sigma_pair", s)
+        sp = np.ascontiguousarray(self.sigma_pair, dtype=np.float64)
+        k = len(self.names)
+        if sp.shape != (k, k) or not np.array_equal(sp, sp.T) or np.any(np.diag(sp) != 0):
+            raise ValueError(f"sigma_pair must be a symmetric ({k}, {k}) table with zero diagonal")
+        object.__setattr__(self, "sigma_pair", sp)
 
     @classmethod
-    def from_rows(cls, rows: list[dict]) -> "PhaseTable":
+    def from_rows(cls, rows: list[dict], pairs: dict | None = None) -> "PhaseTable":
+        """``pairs``: {(name_a, name_b): sigma} overriding the default pair table."""
         col = lambda k: np.array([float(r[k]) for r in rows], dtype=np.float64)
-        return cls(tuple(r["name"] for r in rows), col("rho0"), col("mu"), col("gamma"),
-                   col("c"), col("p_back"), col("sigma"))
+        names = tuple(r["name"] for r in rows)
+        sigma = col("sigma")
+        sp = np.maximum.outer(sigma, sigma)
+        np.fill_diagonal(sp, 0.0)
+        for (a, b), s in (pairs or {}).items():
+            i, j = names.index(a), names.index(b)
+            sp[i, j] = sp[j, i] = float(s)
+        return cls(names, col("rho0"), col("mu"), col("gamma"), col("c"), col("p_back"), sigma, sp)
 
 
 @dataclass(frozen=True)
@@ -34,6 +55,23 @@ class ShiftingParams:
     n: int = 4
     max_displacement: float = 0.1  # in dx
     velocity_correction: bool = True
+
+
+@dataclass(frozen=True)
+class PermeablePatch:
+    """An inlet or outlet on an axis-aligned plane x[axis] = position; the marker normal
+    is sign * e_axis and points into the domain (see solver.boundaries.permeable)."""
+
+    name: str
+    kind: int  # 0 inlet, 1 outlet
+    axis: int
+    sign: int
+    position: float
+    phase: int
+    region_lo: tuple[float, ...]
+    region_hi: tuple[float, ...]
+    pressure: float = 0.0  # outlet pressure [Pa]
+    damping_time: float = 1e-3  # time average of the characteristic references [s]
 
 
 @dataclass(frozen=True)
@@ -52,6 +90,9 @@ class SolverConfig:
     delta: float = 0.1  # delta-SPH diffusion coefficient (continuity density only)
     gravity: tuple[float, ...] | None = None
     surface_tension: bool = False
+    #: pressure force between particles of different phases: "hu_adams" (the blended,
+    #: density-weighted pressure of Hu & Adams 2006, solver.terms.interface) or "eq5a"
+    interface_pressure: str = "hu_adams"
     shifting: ShiftingParams | None = None
     C: tuple[float, float, float, float] = (0.5, 0.25, 0.25, 0.5)  # eq 9
     dt_fixed: float | None = None
@@ -62,3 +103,4 @@ class SolverConfig:
     output_fields: tuple[str, ...] = field(default_factory=tuple)
     #: per wall group (``extra['group']`` of wall particles): True = slip, False = no-slip
     wall_slip: tuple[bool, ...] = field(default_factory=tuple)
+    permeable: tuple[PermeablePatch, ...] = field(default_factory=tuple)

@@ -29,7 +29,7 @@ def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
         for k in range(dim):
             if kind[i] == 0:
                 v[i, k] += 0.5 * dt * a[i, k]
-            if kind[i] <= 1:  # fluid, and walls moving at their prescribed velocity
+            if kind[i] <= 2:  # fluid; walls and buffers move at their prescribed velocity
                 x[i, k] += dt * v[i, k]
                 if periodic[k]:
                     x[i, k] = lo[k] + (x[i, k] - lo[k]) % length[k]
@@ -48,6 +48,7 @@ def _correct(v, a, kind, dt):
 class PredictorCorrector:
     def __init__(self, scheme: Scheme):
         self.scheme = scheme
+        self.flux: dict = {}  # fluid mass through each permeable patch in the last step
 
     def start(self, ps: ParticleSet) -> Evaluation:
         """Initial evaluation (t = 0): density, pressure, a^0."""
@@ -59,6 +60,12 @@ class PredictorCorrector:
         a = ps.extra["a"]
         v_eval = np.empty_like(ps.v)
         _predict(ps.x, ps.v, a, ps.kind, dt, box.lo, box.length, box.periodic, v_eval)
+        bnd = self.scheme.boundaries
+        if bnd is not None:  # inflow/outflow changes the particle count: redo v_eval
+            bnd.dt = dt
+            self.flux = bnd.update_topology(ps)
+            a = ps.extra["a"]
+            v_eval = ps.v + np.where(ps.kind[:, None] == 0, 0.5 * dt * a, 0.0)
         if self.scheme.continuity:
             fluid = ps.kind == 0
             rho_n, drho_n = ps.rho.copy(), ps.extra["drho"].copy()

@@ -74,8 +74,9 @@ def _write_fields(h5: h5py.File, ps: ParticleSet, names) -> None:
 
 
 def write_snapshot(path, ps: ParticleSet, *, time: float, step: int, dx: float,
-                   extra_fields=(), scene_yaml: str | None = None) -> None:
-    """One output time: the core fields of the data layout plus ``extra_fields``."""
+                   extra_fields=(), scene_yaml: str | None = None, attrs: dict | None = None) -> None:
+    """One output time: the core fields of the data layout plus ``extra_fields``;
+    ``attrs`` are stored as JSON strings (e.g. ``boundary_mass``)."""
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as h5:
             _write_fields(h5, ps, list(CORE_FIELDS) + [f for f in extra_fields if f in ps.extra])
@@ -84,6 +85,8 @@ def write_snapshot(path, ps: ParticleSet, *, time: float, step: int, dx: float,
                              "next_id": int(ps.next_id), "code_version": __version__})
             if scene_yaml is not None:
                 h5.attrs["scene"] = scene_yaml
+            for k, v in (attrs or {}).items():
+                h5.attrs[k] = json.dumps(v)
 
 
 def read_snapshot(path, fields=None) -> tuple[ParticleSet, dict]:

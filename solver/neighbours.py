@@ -128,7 +128,7 @@ def cell_order(x: np.ndarray, box: Box, radius: float) -> np.ndarray:
 
 
 @nb.njit(cache=True, parallel=True)
-def _fill_list(x, order, start, coord, ncell, periodic, length, radius, nbr, count):
+def _fill_list(x, order, start, coord, ncell, periodic, length, radius, passive, nbr, count):
     n, dim = x.shape
     cap = nbr.shape[1]
     r2max = radius * radius
@@ -153,7 +153,7 @@ def _fill_list(x, order, start, coord, ncell, periodic, length, radius, nbr, cou
                 continue
             for s in range(start[nc], start[nc + 1]):
                 j = order[s]
-                if j == i:
+                if j == i or passive[j]:
                     continue
                 r2 = 0.0
                 for k in range(dim):
@@ -184,15 +184,23 @@ def estimate_capacity(dim: int, radius: float, dx: float) -> int:
     return int(1.8 * vol / dx**dim) + 8
 
 
-def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int) -> NeighbourList:
-    """Cell-list neighbour search, O(N); grows the capacity on overflow."""
+def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
+                         passive: np.ndarray | None = None) -> NeighbourList:
+    """Cell-list neighbour search, O(N); grows the capacity on overflow.
+
+    ``passive`` (bool per particle) marks particles that have neighbours but are
+    nobody's neighbour: the markers of permeable boundaries, which sense the flow
+    without entering any sum."""
+    if passive is None:
+        passive = np.zeros(len(x), np.bool_)
     grid = CellGrid.fit(x, box, radius)
     cell, coord = grid.cells(x)
     order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
     while True:
         nbr = np.empty((len(x), capacity), np.int32)
         count = np.empty(len(x), np.int32)
-        _fill_list(x, order, start, coord, grid.ncell, grid.periodic, grid.length, radius, nbr, count)
+        _fill_list(x, order, start, coord, grid.ncell, grid.periodic, grid.length, radius, passive,
+                   nbr, count)
         most = int(count.max()) if len(count) else 0
         if most <= capacity:
             return NeighbourList(nbr, count)

@@ -115,7 +115,8 @@ class ParticleSet:
         return ParticleSet(dim=self.dim, next_id=self.next_id, extra=extra, **f)
 
     def reorder(self, order: np.ndarray) -> None:
-        """Permute every array in place by ``order`` (for cell-ordered locality)."""
+        """Permute (or, with a subset of indices or a mask, reduce) every array in place
+        by ``order``: cell-ordered locality, deletion of outflow particles."""
         for name in CORE_FIELDS:
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
         for name in self.extra:

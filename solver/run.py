@@ -178,6 +178,10 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             nsteps += 1
             psteps += ps.n
             pairs += scheme.pairs_per_eval
+            if integ.flux:
+                cum = state.setdefault("boundary_mass", {})
+                for name, dm in integ.flux.items():
+                    cum[name] = cum.get(name, 0.0) + dm
             dt_next, _ = scheme.dt(ev)
             dt_eq9, crit = time_step(ev.dt_limits)
             bad = _health(ps, cfg.phases.rho0)
@@ -190,7 +194,8 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             if abs(state["time"] - t_out) <= eps:
                 state["time"] = t_out
                 write_snapshot(snapshot_path(rundir, state["step"]), ps, time=t_out, step=state["step"],
-                               dx=cfg.dx, extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
+                               dx=cfg.dx, extra_fields=cfg.output_fields, scene_yaml=scene_yaml,
+                               attrs={"boundary_mass": state.get("boundary_mass", {})})
                 write_xdmf(rundir)
                 state["out_index"] += 1
             if state["step"] % cfg.checkpoint_every == 0:

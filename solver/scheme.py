@@ -1,6 +1,11 @@
 """From the scene's physics switches to the ordered passes of one evaluation:
 
-    neighbour list -> summation density (eq 3) -> EOS (eq 7) -> forces (eq 5) -> dt (eq 9)
+    neighbour list -> summation density (eq 3) -> EOS (eq 7) -> walls (Adami 2012)
+        -> [surface tension: colour gradient -> curvature -> CSF force, eq 5d]
+        -> forces (eq 5) -> dt (eq 9)
+
+Between particles of different phases the pressure force is the blended one of
+Hu & Adams 2006 (:mod:`solver.terms.interface`) unless the config asks for eq 5a.
 
 The force pass is compiled per combination of switches: a term that is off is not
 in the compiled code (the flags are compile-time constants of the closure), so a
@@ -22,20 +27,27 @@ from .particles import Kind, ParticleSet
 from .terms.density import continuity_pair, delta_diffusion_pair, make_summation_density
 from .terms.eos import apply_eos
 from .terms.pressure import pressure_pair
+from .terms.interface import hu_adams_pressure_pair
 from .terms.shifting import shifting_weight
+from .terms.surface_tension import csf_force, make_colour_gradient, make_curvature
 from .terms.walls import make_wall_state
 from .terms.viscosity import cleary_pair, morris_pair, szewc_mean_viscosity
 from .timestep import eq9_limits, time_step
 
 _PASS_CACHE: dict = {}
+#: normals with |grad c| <= NORMAL_EPS / h are unreliable (Morris 2000; see
+#: solver.terms.surface_tension.make_curvature)
+NORMAL_EPS = 0.01
 
 
 def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shifting: bool,
-                    continuity: bool):
-    """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v) / rho_a + g (eq 4);
+                    continuity: bool, surface_tension: bool = False, blend: bool = False):
+    """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v + f_st) / rho_a + g (eq 4);
     with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`; with the
-    continuity density, d rho_a / dt including the delta-SPH diffusive term."""
-    key = (kernel_name, viscosity, gravity, shifting, continuity)
+    continuity density, d rho_a / dt including the delta-SPH diffusive term; with
+    ``surface_tension``, the CSF force per volume ``fst`` (eq 5d, computed before);
+    with ``blend``, pairs of different phases use the Hu & Adams (2006) pressure."""
+    key = (kernel_name, viscosity, gravity, shifting, continuity, surface_tension, blend)
     if key in _PASS_CACHE:
         return _PASS_CACHE[key]
     kern = get_kernel(kernel_name)
@@ -43,11 +55,12 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
     VISC = viscosity is not None
     MORRIS = viscosity == "morris"
     GRAV, SHIFT, CONT = gravity, shifting, continuity
+    ST, BLEND = surface_tension, blend
 
     @nb.njit(cache=True, parallel=True, fastmath=False)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
                    periodic, K, eta2, g, w_dx, shift_A, shift_n, delta, c_phase, v_visc, noslip,
-                   acc, gradc, gradv, drho):
+                   fst, acc, gradc, gradv, drho):
         n, dim = x.shape
         for i in nb.prange(n):
             if kind[i] != 0:
@@ -76,7 +89,10 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 r = math.sqrt(r2)
                 gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
-                s = pressure_pair(p[i], p[j], vol[j])
+                if BLEND and phase[j] != phase[i]:
+                    s = hu_adams_pressure_pair(p[i], p[j], rho[i], rho[j], vol[i], vol[j])
+                else:
+                    s = pressure_pair(p[i], p[j], vol[j])
                 if CONT or SHIFT:
                     u0 = vi0 - v[j, 0]
                     u1 = vi1 - v[j, 1] if dim > 1 else 0.0
@@ -128,6 +144,10 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
                         gradv[i, l, k] = gg[l][k]
             if CONT:
                 drho[i] = drho_i
+            if ST:
+                ai0 += fst[i, 0]
+                ai1 += fst[i, 1] if dim > 1 else 0.0
+                ai2 += fst[i, 2] if dim > 2 else 0.0
             inv_rho = vol[i] / m[i]
             acc[i, 0] = ai0 * inv_rho
             if dim > 1:
@@ -166,9 +186,19 @@ class Scheme:
         self.wall_state = make_wall_state(kern.w)
         self.slip = np.asarray(cfg.wall_slip, dtype=np.bool_)
         self.continuity = cfg.density == "continuity"
+        if cfg.interface_pressure not in ("hu_adams", "eq5a"):
+            raise ValueError(f"unknown interface_pressure {cfg.interface_pressure!r}; "
+                             "known: 'hu_adams', 'eq5a'")
+        multiphase = len(cfg.phases.names) > 1
+        self.surface_tension = bool(cfg.surface_tension)
         self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity_model if cfg.viscosity else None,
                                           cfg.gravity is not None,
-                                          cfg.shifting is not None, self.continuity)
+                                          cfg.shifting is not None, self.continuity,
+                                          self.surface_tension,
+                                          multiphase and cfg.interface_pressure == "hu_adams")
+        if self.surface_tension:
+            self.colour_gradient = make_colour_gradient(kern.dw)
+            self.curvature = make_curvature(kern.dw)
         self.K = 2.0 * (cfg.dim + 2)
         self.eta2 = 0.01 * cfg.h**2
         self.g = np.zeros(cfg.dim) if cfg.gravity is None else np.asarray(cfg.gravity, float)
@@ -181,9 +211,15 @@ class Scheme:
         self.shift_A = sh.A if sh else 0.0
         self.shift_n = float(sh.n) if sh else 1.0
         self.pairs_per_eval = 0
+        self.boundaries = None
+        if cfg.permeable:
+            from .boundaries.permeable import PermeableBoundaries
+            self.boundaries = PermeableBoundaries(cfg.permeable, cfg.dim, cfg.dx, self.radius,
+                                                  cfg.phases, kern.w, cfg.h, self.norm)
 
     def neighbours(self, ps: ParticleSet) -> NeighbourList:
-        nl = build_neighbour_list(ps.x, self.cfg.box, self.radius, self.capacity)
+        nl = build_neighbour_list(ps.x, self.cfg.box, self.radius, self.capacity,
+                                  passive=ps.kind == Kind.MARKER)
         self.capacity = max(self.capacity, nl.nbr.shape[1])
         return nl
 
@@ -211,7 +247,13 @@ class Scheme:
                 noslip[walls] = ~self.slip[group[walls]]
         else:
             v_visc = v_eval
+        if self.boundaries is not None:  # markers record, buffers take their state
+            self.boundaries.impose(ps, nl, v_eval, box)
         acc = ps.extra.setdefault("a", np.zeros((ps.n, cfg.dim)))
+        if self.surface_tension:
+            fst = self.surface_tension_force(ps, nl)
+        else:
+            fst = np.empty((0, cfg.dim))
         shape_c = (ps.n, cfg.dim) if cfg.shifting else (0, cfg.dim)
         gradc = np.empty(shape_c)
         gradv = np.empty((shape_c[0], cfg.dim, cfg.dim))
@@ -219,12 +261,35 @@ class Scheme:
         self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
                         nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
                         self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
-                        v_visc, noslip, acc, gradc, gradv, drho)
+                        v_visc, noslip, fst, acc, gradc, gradv, drho)
         limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
                             ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)
         # pairs really evaluated: neighbour search candidates aside, density + force passes
-        self.pairs_per_eval = 2 * nl.n_pairs
+        self.pairs_per_eval = (4 if self.surface_tension else 2) * nl.n_pairs
         return Evaluation(nl, limits, gradc, gradv)
+
+    def _field(self, ps: ParticleSet, name: str, shape: tuple) -> np.ndarray:
+        arr = ps.extra.get(name)
+        if arr is None or arr.shape != shape:
+            arr = ps.extra[name] = np.zeros(shape)
+        return arr
+
+    def surface_tension_force(self, ps: ParticleSet, nl: NeighbourList) -> np.ndarray:
+        """CSF force per volume (eq 5d) into ``ps.extra['fst']``, with the curvature
+        ``kappa`` and colour gradient ``gradc_st`` beside it (output fields)."""
+        cfg, box = self.cfg, self.cfg.box
+        n, d = ps.n, cfg.dim
+        gradc = self._field(ps, "gradc_st", (n, d))
+        sgradc = np.empty((n, d))
+        kappa = self._field(ps, "kappa", (n,))
+        fst = self._field(ps, "fst", (n, d))
+        self.colour_gradient(ps.x, ps.rho, ps.vol, ps.kind, ps.phase, cfg.phases.sigma_pair,
+                             nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic,
+                             gradc, sgradc)
+        self.curvature(ps.x, ps.vol, ps.kind, ps.phase, gradc, nl.nbr, nl.count, cfg.h,
+                       self.norm, box.length, box.periodic, NORMAL_EPS, kappa)
+        csf_force(ps.kind, kappa, sgradc, fst)
+        return fst
 
     def dt(self, ev: Evaluation) -> tuple[float, str]:
         if self.cfg.dt_fixed is not None:

@@ -21,6 +21,7 @@ CASES = {
     "rest-state": "pipeline.validation.rest_state",
     "poiseuille": "pipeline.validation.poiseuille",
     "hydrostatic": "pipeline.validation.hydrostatic",
+    "open-channel": "pipeline.validation.open_channel",
 }
 
 

@@ -1,0 +1,9 @@
+# Square droplet, density and viscosity ratio 1000 (validation-data 1e, "repeat with
+# density ratio 1000 as in Adami 2010"): outer rho = 0.001, mu = 2e-4 (same nu). The
+# outer phase carries no sigma of its own (like the paper's gas preset), so the C3
+# limit of eq 9 is the drop's; the pair's sigma is max(sigma_a, sigma_b) = 1.
+extends: square-droplet.yaml
+name: square-droplet-1000
+phases:
+  - {name: outer, rho0: 0.001, mu: 2.0e-4, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 0.0}
+  - {name: drop, rho0: 1.0, mu: 0.2, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 1.0}

@@ -1,0 +1,21 @@
+# Square droplet relaxing to a circle, 2D (validation-data 1e; PySPH
+# surface_tension/square_droplet.py after Morris 2000 / Adami, Hu & Adams 2010):
+# periodic unit box, square 0.35 < x, y < 0.65 (side 0.3, R_eq = 0.3 / sqrt(pi) =
+# 0.16926, Laplace jump sigma / R_eq = 5.908 in 2D), rho = 1 both phases, sigma = 1,
+# nu = 0.2, c0 = 20, hdx = 1.3 (the reference set-up; the paper's h = dx gives a noisier
+# curvature, see solver/terms/surface_tension.py). `--resolution N`: dx = 1 / N.
+# p_back keeps the outer phase in compression (no tensile voids at the corners).
+name: square-droplet
+dim: 2
+dx: 0.0125
+h_over_dx: 1.3
+domain: {lo: [0.0, 0.0], hi: [1.0, 1.0], periodic: [true, true]}
+phases:
+  - {name: outer, rho0: 1.0, mu: 0.2, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 1.0}
+  - {name: drop, rho0: 1.0, mu: 0.2, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 1.0}
+physics: {viscosity: true, surface_tension: true}
+time: {t_end: 1.0, output_interval: 0.05}
+initial:
+  fill: box
+  phase: outer
+  regions: [{shape: box, phase: drop, lo: [0.35, 0.35], hi: [0.65, 0.65]}]

@@ -1,0 +1,114 @@
+"""Square droplet relaxing to a circle (2D): Laplace jump, shape, parasitic currents.
+
+Reference (validation-data 1e; PySPH surface_tension/square_droplet.py; Morris 2000,
+Adami, Hu & Adams 2010): side s = 0.3 relaxes to R_eq = s / sqrt(pi) (area conserved),
+Delta p = sigma / R_eq = 5.908 (2D). Acceptance [S]: jump within 5 % at R / dx >= 13
+(inside mean minus outside mean, excluding +-2h around the interface); area conserved
+to 1 %; parasitic |u|max mu / sigma < 1e-3 after 10 capillary times sqrt(rho R^3 / sigma).
+The same module runs ``square-droplet-1000`` (density and viscosity ratio 1000).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .multiphase import phase_sums, scaled_tolerance, snapshots
+from .plotting import plt, save
+
+DEFAULT_RESOLUTION = 40
+RESOLUTIONS = (20, 30, 40)
+MAIN_ERROR = "laplace_error"
+SIDE = 0.3
+TOL = {"laplace": 0.05, "area": 0.01, "capillary_number": 1e-3, "r_over_dx": 13.0}
+
+
+def overrides(resolution: int) -> dict:
+    return {"dx": 1.0 / resolution}
+
+
+def _drop(scene) -> tuple[int, float, float, float]:
+    i = [p.name for p in scene.phases].index("drop")
+    ph = scene.phases[i]
+    return i, ph.sigma, ph.mu, ph.rho0
+
+
+def shape(ps, idrop, dx, nbins=32):
+    """Centre, and the radius of the outermost drop particle in each angular bin."""
+    d = (ps.phase == idrop) & (ps.kind == 0)
+    xc = ps.x[d].mean(0)
+    rel = ps.x[d] - xc
+    r = np.sqrt((rel**2).sum(1))
+    th = np.arctan2(rel[:, 1], rel[:, 0])
+    b = np.minimum(((th + np.pi) / (2 * np.pi) * nbins).astype(int), nbins - 1)
+    rmax = np.array([r[b == k].max() + 0.5 * dx if np.any(b == k) else np.nan for k in range(nbins)])
+    return xc, rmax
+
+
+def evaluate(rundir, scene) -> dict:
+    snaps = snapshots(rundir)
+    idrop, sigma, mu, rho = _drop(scene)
+    R = SIDE / math.sqrt(math.pi)
+    dp_ref = sigma / R
+    t0, ps0 = snaps[0]
+    t, ps = snaps[-1]
+    fl = ps.kind == 0
+    xc, rmax = shape(ps, idrop, scene.dx)
+    r = np.sqrt(((ps.x - xc) ** 2).sum(1))
+    h = scene.h
+    pin = ps.p[fl & (r < R - 2 * h)].mean()
+    pout = ps.p[fl & (r > R + 2 * h)].mean()
+    dp = float(pin - pout)
+    a0 = phase_sums(ps0, idrop)[1]
+    a1 = phase_sums(ps, idrop)[1]
+    umax = float(np.sqrt((ps.v[fl] ** 2).sum(1)).max())
+    t_sigma = math.sqrt(rho * R**3 / sigma)
+    umax_hist = [float(np.sqrt((q.v[q.kind == 0] ** 2).sum(1)).max()) for _, q in snaps]
+    r_dx = R / scene.dx
+    tol_l = scaled_tolerance(TOL["laplace"], r_dx / TOL["r_over_dx"])
+    metrics = {"t_end": t, "pressure_jump": dp, "laplace_error": abs(dp / dp_ref - 1.0),
+               "R_over_dx": r_dx, "area_error": abs(a1 / a0 - 1.0),
+               "circularity_rms": float(np.nanstd(rmax) / np.nanmean(rmax)),
+               "mean_radius": float(np.nanmean(rmax)),
+               "max_velocity": umax, "capillary_number_parasitic": umax * mu / sigma,
+               "t_over_capillary_time": t / t_sigma,
+               "max_velocity_history": umax_hist,
+               "mass_drift": abs(phase_sums(ps, idrop)[0] / phase_sums(ps0, idrop)[0] - 1.0)}
+    passed = (metrics["laplace_error"] <= tol_l and metrics["area_error"] <= TOL["area"]
+              and metrics["capillary_number_parasitic"] <= TOL["capillary_number"]
+              and t >= 10 * t_sigma)
+    return {"metrics": metrics,
+            "reference": {"source": "Laplace's law sigma / R_eq in 2D, R_eq = s / sqrt(pi) "
+                          "(validation-data 1e; PySPH square_droplet.py, Adami 2010)",
+                          "pressure_jump": dp_ref, "R_eq": R},
+            "tolerance": {"laplace_error": tol_l, "area_error": TOL["area"],
+                          "capillary_number_parasitic": TOL["capillary_number"],
+                          "why": "validation-data 1e [S]: 5 % at R/dx >= 13 (relaxed as 1st order "
+                                 "below), area 1 %, |u| mu / sigma < 1e-3 after 10 t_sigma"},
+            "passed": bool(passed)}
+
+
+def plot(rundir, scene, result, path) -> None:
+    snaps = snapshots(rundir)
+    idrop = _drop(scene)[0]
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.5))
+    for (t, ps), st in ((snaps[0], "c."), (snaps[-1], "r.")):
+        d = (ps.phase == idrop) & (ps.kind == 0)
+        axs[0].plot(ps.x[d, 0], ps.x[d, 1], st, ms=2, label=f"t = {t:.2f}")
+    R = SIDE / math.sqrt(math.pi)
+    th = np.linspace(0, 2 * np.pi, 200)
+    xc = shape(snaps[-1][1], idrop, scene.dx)[0]
+    axs[0].plot(xc[0] + R * np.cos(th), xc[1] + R * np.sin(th), "k-", lw=0.8, label="R_eq")
+    axs[0].set_aspect("equal")
+    axs[0].legend(fontsize=7)
+    t, ps = snaps[-1]
+    r = np.sqrt(((ps.x - xc) ** 2).sum(1))
+    axs[1].plot(r, ps.p - ps.p[r > 0.4].mean(), ".", ms=2)
+    axs[1].axhline(result["reference"]["pressure_jump"], color="k", ls="--", label="sigma / R_eq")
+    axs[1].set_xlabel("r")
+    axs[1].set_ylabel("p - p_outside")
+    axs[1].legend()
+    fig.suptitle(f"{result['case']} N={result['resolution']}: jump error "
+                 f"{100 * result['metrics']['laplace_error']:.1f} %")
+    save(fig, path)

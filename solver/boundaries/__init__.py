@@ -1,0 +1,1 @@
+"""Open (permeable) boundaries: markers, buffer particles, inlet profiles."""

@@ -1,0 +1,205 @@
+"""Permeable boundaries after Braun et al. (2015) as the paper describes them (Fig 2):
+
+- markers (kind 3): stationary virtual particles on the boundary plane, with the
+  normal pointing into the domain; they prescribe the imposed quantities (inlet
+  velocity profile, outlet pressure) and record the others from the fluid by Shepard
+  interpolation. They are nobody's neighbour (``passive`` in the neighbour search).
+- buffer particles (kind 2) in layers of thickness >= R behind the markers take the
+  state of their marker (``marker_id``), are convected, and get no source terms.
+  Inlet: a buffer crossing the marker plane becomes fluid and a new buffer (new id)
+  is created one buffer thickness upstream. Outlet: fluid crossing becomes buffer,
+  deleted once R beyond the markers.
+
+Damping of pressure waves (Braun 2015's method is not published in detail): the
+characteristic non-reflecting treatment of Lastiwka, Basa & Quinlan (2009, IJNMF
+61:709) with time-averaged references as in the hybrid outlet of Negi, Ramachandran &
+Haftu (2020, CMAME): along the flow direction, the wave leaving the domain is
+extrapolated from the fluid and the entering one set to zero,
+
+    inlet  (flow along n):  J3 = -rho c (u_n - u_ref) + (p - p_ref),
+                            u_n = u_ref - J3 / (2 rho c),   p = p_ref + J3 / 2
+    outlet (flow along -n): J2 = rho c (u' - u'_ref) + (p - p_out),  u' = -u.n,
+                            u' = u'_ref + J2 / (2 rho c),   p = p_out + J2 / 2
+
+p_ref (inlet) and u'_ref (outlet) are exponential time averages of the recorded
+state over ``damping_time``; so the inlet velocity and the outlet pressure are
+corrected by the outgoing wave (the paper: "inlets and outlets velocities are
+corrected to damp pressure waves"), while their means stay the imposed ones.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..config import PermeablePatch
+from ..neighbours import min_image
+from ..particles import Kind, ParticleSet
+from ..terms.walls import eos_density
+
+INLET, OUTLET = 0, 1
+
+
+@nb.njit(cache=True)
+def _record(markers, x, v, p, kind, nbr, count, h, norm, length, periodic, w, out_v, out_p, out_sw):
+    """Shepard interpolation of fluid v, p at each marker row."""
+    dim = x.shape[1]
+    for q in range(markers.size):
+        i = markers[q]
+        sw = 0.0
+        sp = 0.0
+        for k in range(dim):
+            out_v[q, k] = 0.0
+        for jj in range(count[i]):
+            j = nbr[i, jj]
+            if kind[j] != 0:
+                continue
+            r2 = 0.0
+            for k in range(dim):
+                d = min_image(x[i, k] - x[j, k], k, length, periodic)
+                r2 += d * d
+            wij = w(math.sqrt(r2), h, norm)
+            sw += wij
+            sp += p[j] * wij
+            for k in range(dim):
+                out_v[q, k] += v[j, k] * wij
+        out_sw[q] = sw
+        if sw > 0.0:
+            out_p[q] = sp / sw
+            for k in range(dim):
+                out_v[q, k] /= sw
+
+
+class PermeableBoundaries:
+    """Markers and buffers of every permeable patch of a run."""
+
+    def __init__(self, patches: tuple[PermeablePatch, ...], dim: int, dx: float, radius: float,
+                 phases, kernel_w, h: float, norm: float):
+        self.patches = patches
+        self.dim, self.dx, self.radius = dim, dx, radius
+        self.layers = int(math.ceil(radius / dx - 1e-9))
+        self.phases = phases
+        self.w, self.h, self.norm = kernel_w, h, norm
+        self.dt = 0.0
+        self._trees: dict[int, tuple[cKDTree, np.ndarray]] = {}
+
+    # -- topology: crossings, creation, deletion (before an evaluation) ------------
+    def _signed(self, ps: ParticleSet, pt: PermeablePatch) -> np.ndarray:
+        return pt.sign * (ps.x[:, pt.axis] - pt.position)
+
+    def _marker_tree(self, ps: ParticleSet, ip: int):
+        mk = (ps.kind == Kind.MARKER) & (ps.extra["patch"] == ip)
+        key = ip
+        if key not in self._trees:
+            pts = np.delete(ps.x[mk], self.patches[ip].axis, axis=1)
+            self._trees[key] = (cKDTree(pts), ps.id[mk].copy())
+        return self._trees[key]
+
+    def update_topology(self, ps: ParticleSet) -> dict:
+        """Convert, create and delete particles in place; returns the fluid mass that
+        entered (> 0) or left (< 0) through each patch in this step."""
+        flux = {}
+        patch = ps.extra["patch"]
+        keep = np.ones(ps.n, bool)
+        new_buffers = []
+        for ip, pt in enumerate(self.patches):
+            s = self._signed(ps, pt)
+            mine = patch == ip
+            if pt.kind == INLET:
+                cross = mine & (ps.kind == Kind.BUFFER) & (s > 0.0)
+                if cross.any():
+                    idx = np.nonzero(cross)[0]
+                    shift = np.zeros(self.dim)
+                    shift[pt.axis] = -pt.sign * self.layers * self.dx
+                    nb_ = ps.take(idx)
+                    nb_.x += shift
+                    new_buffers.append(nb_)
+                    ps.kind[idx] = Kind.FLUID
+                    patch[idx] = -1
+                    ps.extra["marker_id"][idx] = -1
+                flux[pt.name] = float(ps.m[cross].sum())
+                lost = mine & (ps.kind == Kind.BUFFER) & (s < -(self.radius + self.dx))
+                keep &= ~lost
+            else:
+                leave = (ps.kind == Kind.FLUID) & (s < 0.0) & self._in_region(ps, pt)
+                if leave.any():
+                    tree, ids = self._marker_tree(ps, ip)
+                    idx = np.nonzero(leave)[0]
+                    _, q = tree.query(np.delete(ps.x[idx], pt.axis, axis=1))
+                    ps.kind[idx] = Kind.BUFFER
+                    patch[idx] = ip
+                    ps.extra["marker_id"][idx] = ids[q]
+                flux[pt.name] = -float(ps.m[leave].sum())
+                gone = mine & (ps.kind == Kind.BUFFER) & (s < -self.radius)
+                keep &= ~gone
+        if not keep.all():
+            ps.reorder(np.nonzero(keep)[0])
+        for nb_ in new_buffers:
+            ps.append(nb_)
+        return flux
+
+    def _in_region(self, ps, pt) -> np.ndarray:
+        lo, hi = np.asarray(pt.region_lo), np.asarray(pt.region_hi)
+        inside = np.ones(ps.n, bool)
+        for k in range(self.dim):
+            if k != pt.axis:
+                inside &= (ps.x[:, k] >= lo[k]) & (ps.x[:, k] <= hi[k])
+        return inside
+
+    # -- state: markers record, buffers take their marker's state (in an evaluation) --
+    def impose(self, ps: ParticleSet, nl, v_eval: np.ndarray, box) -> None:
+        ph = self.phases
+        mk = np.nonzero(ps.kind == Kind.MARKER)[0]
+        if mk.size == 0:
+            return
+        rec_v = np.zeros((mk.size, self.dim))
+        rec_p = np.zeros(mk.size)
+        sw = np.zeros(mk.size)
+        _record(mk, ps.x, v_eval, ps.p, ps.kind, nl.nbr, nl.count, self.h, self.norm,
+                box.length, box.periodic, self.w, rec_v, rec_p, sw)
+        patch = ps.extra["patch"][mk]
+        u_imp, p_ref, u_ref = ps.extra["u_imposed"], ps.extra["p_ref"], ps.extra["u_ref"]
+        for ip, pt in enumerate(self.patches):
+            relax = min(1.0, self.dt / pt.damping_time) if self.dt > 0 else 0.0
+            sel = patch == ip
+            rows = mk[sel]
+            k = pt.phase
+            rho0, c = ph.rho0[k], ph.c[k]
+            n = np.zeros(self.dim)
+            n[pt.axis] = pt.sign
+            has = sw[sel] > 0
+            vf, pf = rec_v[sel], rec_p[sel]
+            if pt.kind == INLET:
+                pr = p_ref[rows]
+                pr[has] += relax * (pf[has] - pr[has])
+                p_ref[rows] = pr
+                u0 = u_imp[rows]
+                J3 = np.where(has, -rho0 * c * (vf @ n - u0 @ n) + (pf - pr), 0.0)
+                ps.v[rows] = u0 - np.outer(J3 / (2 * rho0 * c), n)
+                ps.p[rows] = pr + 0.5 * J3
+            else:
+                ur = u_ref[rows]
+                ur[has] += relax * (vf[has] - ur[has])
+                u_ref[rows] = ur
+                up_f, up_r = -(vf @ n), -(ur @ n)
+                J2 = np.where(has, rho0 * c * (up_f - up_r) + (pf - pt.pressure), 0.0)
+                up = up_r + J2 / (2 * rho0 * c)
+                tang = np.where(has[:, None], vf - np.outer(vf @ n, n), ur - np.outer(ur @ n, n))
+                ps.v[rows] = tang - np.outer(up, n)
+                ps.p[rows] = pt.pressure + 0.5 * J2
+            for r in rows:
+                ps.rho[r] = eos_density(ps.p[r], rho0, c, ph.gamma[k], ph.p_back[k])
+        # buffers take their marker's state
+        buf = np.nonzero(ps.kind == Kind.BUFFER)[0]
+        if buf.size:
+            order = np.argsort(ps.id[mk])
+            pos = np.searchsorted(ps.id[mk][order], ps.extra["marker_id"][buf])
+            src = mk[order][np.clip(pos, 0, mk.size - 1)]
+            ps.v[buf] = ps.v[src]
+            ps.p[buf] = ps.p[src]
+            ps.rho[buf] = ps.rho[src]
+            ps.vol[buf] = ps.m[buf] / ps.rho[buf]
+            v_eval[buf] = ps.v[buf]

@@ -1,0 +1,158 @@
+"""Surface tension by the continuum surface force (CSF, Brackbill et al. 1992), paper
+eq 5d, in the multi-phase SPH form of Hu & Adams (2006) and Adami, Hu & Adams (2010):
+
+    f_a,st = -(sigma kappa delta_S n)_a  ~  -kappa_a (sigma grad c)_a      (eq 5d, per volume)
+
+1. Colour gradient (Adami 2010 eqs. 14-15, Hu & Adams 2006 eq. 24), with the colour
+   of particle b *as seen from a*: c_b = 1 where b is of another phase, 0 otherwise
+   (so c_a = 0 and the sum is a difference form, exactly zero inside a phase):
+
+       (grad c)_a = 1 / V_a sum_b (V_a^2 + V_b^2) c~_ab grad_a W_ab,
+       c~_ab      = rho_a / (rho_a + rho_b) c_b   (the density-weighted inter-particle
+                                                  colour, eq. 15 with c_a = 0)
+
+   It points from a's phase into the other one. The phase-pair weighted version,
+   (sigma grad c)_a, has sigma_{phase_a, phase_b} inside the sum: for two phases it is
+   sigma grad c exactly; with more phases each pair contributes with its own sigma.
+   The density weight puts the force of a heavy/light interface on the heavy side
+   (rho_a / (rho_a + rho_b) ~ 1e-3 for a gas particle at a liquid at ratio 1000).
+
+2. Curvature by the reproducing divergence approximation (Adami 2010 eq. 20):
+
+       kappa_a = (div n^)_a = d sum_b phi_ab (n^_a - s_ab n^_b) . grad_a W_ab V_b
+                             / sum_b phi_ab r_ab . grad_a W_ab V_b
+
+   with n^ = grad c / |grad c|, phi_ab = 1 for neighbours with a valid normal (a
+   particle with any other-phase neighbour), 0 otherwise, and s_ab = +1 for the same
+   phase, -1 across the interface (b's normal points into a's phase). The denominator,
+   which is -d for a full kernel support, renormalises the truncated support of the
+   valid-normal band. A 2D droplet has kappa = +1/R on its inside particles (div of
+   the outward normal) and -1/R on the outside ones (div of the inward normal), whose
+   colour gradient also points the other way, so f has one direction across the band.
+
+3. Force per volume f_a = -kappa_a (sigma grad c)_a: it points into a's phase where it
+   is convex (a drop's inside particles are pulled inwards), giving the Laplace jump
+   sigma kappa. Flat interfaces: n^_a = n^_b (same phase) and n^_b = -n^_a (across), so
+   kappa = 0 exactly on a lattice.
+
+References
+----------
+Brackbill, Kothe & Zemach 1992, JCP 100:335. Hu & Adams 2006, JCP 213:844.
+Adami, Hu & Adams 2010, JCP 229:5011 (eqs. 14-20).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from ..neighbours import min_image
+
+
+def make_colour_gradient(dw):
+    @nb.njit(cache=True, parallel=True)
+    def colour_gradient(x, rho, vol, kind, phase, sigma_pair, nbr, count, h, norm, length,
+                        periodic, gradc, sgradc):
+        """(grad c)_a and the phase-pair weighted (sigma grad c)_a of fluid particles
+        (Adami 2010 eqs. 14-15, see the module docstring). Walls take no part."""
+        n, dim = x.shape
+        for i in nb.prange(n):
+            for k in range(dim):
+                gradc[i, k] = 0.0
+                sgradc[i, k] = 0.0
+            if kind[i] != 0:
+                continue
+            pi = phase[i]
+            c0 = c1 = c2 = 0.0
+            s0 = s1 = s2 = 0.0
+            va2 = vol[i] * vol[i]
+            for jj in range(count[i]):
+                j = nbr[i, jj]
+                if kind[j] != 0 or phase[j] == pi:
+                    continue
+                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
+                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
+                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                gw = dw(r, h, norm) / r
+                t = (va2 + vol[j] * vol[j]) / vol[i] * gw
+                c0 += t * d0
+                c1 += t * d1
+                c2 += t * d2
+                sg = sigma_pair[pi, phase[j]] * rho[i] / (rho[i] + rho[j]) * t
+                s0 += sg * d0
+                s1 += sg * d1
+                s2 += sg * d2
+            gradc[i, 0] = c0
+            sgradc[i, 0] = s0
+            if dim > 1:
+                gradc[i, 1] = c1
+                sgradc[i, 1] = s1
+            if dim > 2:
+                gradc[i, 2] = c2
+                sgradc[i, 2] = s2
+
+    return colour_gradient
+
+
+def make_curvature(dw):
+    @nb.njit(cache=True, parallel=True)
+    def curvature(x, vol, kind, phase, gradc, nbr, count, h, norm, length, periodic, eps,
+                  kappa):
+        """kappa_a by the reproducing divergence approximation (Adami 2010 eq. 20);
+        0 where a has no valid normal, |grad c| <= eps / h (Morris 2000's reliability
+        test: an other-phase neighbour at the kernel's edge gives a tiny gradient of
+        arbitrary direction)."""
+        lim = (eps / h) ** 2
+        n, dim = x.shape
+        for i in nb.prange(n):
+            kappa[i] = 0.0
+            if kind[i] != 0:
+                continue
+            gi = 0.0
+            for k in range(dim):
+                gi += gradc[i, k] * gradc[i, k]
+            if gi <= lim:
+                continue
+            gi = 1.0 / math.sqrt(gi)
+            n0 = gradc[i, 0] * gi
+            n1 = gradc[i, 1] * gi if dim > 1 else 0.0
+            n2 = gradc[i, 2] * gi if dim > 2 else 0.0
+            num = 0.0
+            den = 0.0
+            for jj in range(count[i]):
+                j = nbr[i, jj]
+                if kind[j] != 0:
+                    continue
+                gj = 0.0
+                for k in range(dim):
+                    gj += gradc[j, k] * gradc[j, k]
+                if gj <= lim:
+                    continue
+                gj = 1.0 / math.sqrt(gj)
+                if phase[j] != phase[i]:
+                    gj = -gj  # b's normal points into a's phase
+                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
+                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
+                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                r2 = d0 * d0 + d1 * d1 + d2 * d2
+                gw = dw(math.sqrt(r2), h, norm) / math.sqrt(r2)
+                m0 = n0 - gradc[j, 0] * gj
+                m1 = n1 - gradc[j, 1] * gj if dim > 1 else 0.0
+                m2 = n2 - gradc[j, 2] * gj if dim > 2 else 0.0
+                num += vol[j] * (m0 * d0 + m1 * d1 + m2 * d2) * gw
+                den += vol[j] * r2 * gw
+            if den != 0.0:
+                kappa[i] = dim * num / den
+
+    return curvature
+
+
+@nb.njit(cache=True)
+def csf_force(kind, kappa, sgradc, fst):
+    """f_a = -kappa_a (sigma grad c)_a, the CSF force per volume (eq 5d)."""
+    n, dim = sgradc.shape
+    for i in range(n):
+        for k in range(dim):
+            fst[i, k] = -kappa[i] * sgradc[i, k] if kind[i] == 0 else 0.0
