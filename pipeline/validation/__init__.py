@@ -22,6 +22,13 @@ CASES = {
     "poiseuille": "pipeline.validation.poiseuille",
     "hydrostatic": "pipeline.validation.hydrostatic",
     "open-channel": "pipeline.validation.open_channel",
+    "dam-break": "pipeline.validation.dam_break",
+    "square-droplet": "pipeline.validation.square_droplet",
+    "square-droplet-1000": "pipeline.validation.square_droplet",
+    "oscillating-droplet": "pipeline.validation.oscillating_droplet",
+    "oscillating-droplet-1000": "pipeline.validation.oscillating_droplet",
+    "rayleigh-taylor": "pipeline.validation.rayleigh_taylor",
+    "liquid-sheet": "pipeline.validation.liquid_sheet",
 }
 
 

@@ -17,8 +17,8 @@ import numpy as np
 from .multiphase import phase_sums, scaled_tolerance, snapshots
 from .plotting import plt, save
 
-DEFAULT_RESOLUTION = 40
-RESOLUTIONS = (20, 30, 40)
+DEFAULT_RESOLUTION = 80
+RESOLUTIONS = (40, 60, 80)
 MAIN_ERROR = "laplace_error"
 SIDE = 0.3
 TOL = {"laplace": 0.05, "area": 0.01, "capillary_number": 1e-3, "r_over_dx": 13.0}
