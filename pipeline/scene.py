@@ -16,6 +16,7 @@ import yaml
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       field_validator, model_validator)
 
+from .geometry.schema import Geometry
 from .units import to_si
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
@@ -187,6 +188,15 @@ class Permeable(Strict):
                                       "references (default: 20 acoustic times of the buffer, 20 R / c) [s]")
 
 
+class Pipe(Strict):
+    """A circular pipe along an axis: fluid inside radius, wall layers (>= R) around it."""
+
+    axis: Literal["x", "y", "z"] = "z"
+    centre: list[Length] = Field(description="a point on the pipe axis [m]")
+    radius: Length = Field(gt=0, description="inner (fluid) radius [m]")
+    slip: bool = Field(False, description="slip instead of no-slip pipe wall")
+
+
 class Box(Strict):
     lo: list[Length]
     hi: list[Length]
@@ -238,6 +248,7 @@ class Initial(Strict):
     phase: str | None = Field(None, description="phase of the lattice particles (default: the first phase)")
     fluid_box: Box | None = Field(None, description="part of the domain filled with fluid (default: all)")
     walls: list[WallSide] = Field(default_factory=list, description="wall layers around the domain box")
+    pipe: Pipe | None = Field(None, description="a circular pipe wall (its group follows the walls')")
     regions: list[Region] = Field(default_factory=list, description="regions of other phases, applied in "
                                   "order over the lattice (wall particles too): box, circle, band, sine")
     velocity: VelocityField = Field(default_factory=VelocityField)
@@ -258,6 +269,7 @@ class Scene(Strict):
     output: Output = Field(default_factory=Output)
     initial: Initial = Field(default_factory=Initial)
     boundaries: list[Permeable] = Field(default_factory=list, description="inlets and outlets")
+    geometry: Geometry | None = Field(None, description="nozzle CAD or user STL/STEP for the preprocessing stages")
 
     @field_validator("phases")
     @classmethod

@@ -35,7 +35,8 @@ def solver_config(scene: Scene) -> SolverConfig:
         C=(t.C1, t.C2, t.C3, t.C4), dt_fixed=t.dt_fixed, dt_collapse=t.dt_collapse,
         checkpoint_every=scene.output.checkpoint_every, keep_checkpoints=scene.output.keep_checkpoints,
         sort_every=scene.output.sort_every, output_fields=tuple(scene.output.fields),
-        wall_slip=tuple(w.slip for w in scene.initial.walls),
+        wall_slip=tuple(w.slip for w in scene.initial.walls)
+        + ((scene.initial.pipe.slip,) if scene.initial.pipe is not None else ()),
         permeable=patch_configs(scene),
     )
 
@@ -195,6 +196,13 @@ def box_lattice(scene: Scene) -> ParticleSet:
         group[out] = gi
     fb = ini.fluid_box
     fluid = inside if fb is None else inside & np.all((x > np.asarray(fb.lo)) & (x < np.asarray(fb.hi)), axis=1)
+    if ini.pipe is not None:
+        ax = "xyz".index(ini.pipe.axis)
+        rel = x - np.asarray(ini.pipe.centre, float)
+        rel[:, ax] = 0.0
+        r = np.linalg.norm(rel, axis=1)
+        fluid &= r < ini.pipe.radius
+        group[(r >= ini.pipe.radius) & (r < ini.pipe.radius + nlay * dx) & (group < 0)] = len(ini.walls)
     keep = fluid | (group >= 0)
     x, group, fluid = x[keep], group[keep], fluid[keep]
     if ini.perturb > 0:
@@ -224,7 +232,7 @@ def box_lattice(scene: Scene) -> ParticleSet:
             v[group == gi] = w.velocity
     kind = np.where(fluid, Kind.FLUID, Kind.WALL).astype(np.int8)
     ps = ParticleSet.create(x, m, v=v, rho=rho, phase=iphase, kind=kind)
-    if ini.walls:
+    if ini.walls or ini.pipe is not None:
         ps.extra["group"] = group
     if scene.boundaries:
         n = ps.n

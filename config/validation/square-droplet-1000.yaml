@@ -5,5 +5,8 @@
 extends: square-droplet.yaml
 name: square-droplet-1000
 phases:
-  - {name: outer, rho0: 0.001, mu: 2.0e-4, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 0.0}
+  - {name: outer, rho0: 0.001, mu: 2.0e-4, gamma: 1.0, c: 632.5, p_back: 10.0, sigma: 0.0}
   - {name: drop, rho0: 1.0, mu: 0.2, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 1.0}
+# c_outer = 20 sqrt(1000) = 632.5 gives both phases the same stiffness rho0 c^2 (as in
+# Adami 2010): with c = 20 in both, the light phase compresses by 50 % and the run
+# diverges at t = 0.36 (measured, N = 20, square droplet). This makes dt ~30x smaller.

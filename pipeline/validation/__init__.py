@@ -23,6 +23,7 @@ CASES = {
     "hydrostatic": "pipeline.validation.hydrostatic",
     "open-channel": "pipeline.validation.open_channel",
     "dam-break": "pipeline.validation.dam_break",
+    "swirl-pipe": "pipeline.validation.swirl_pipe",
     "square-droplet": "pipeline.validation.square_droplet",
     "square-droplet-1000": "pipeline.validation.square_droplet",
     "oscillating-droplet": "pipeline.validation.oscillating_droplet",

@@ -17,7 +17,7 @@ from .multiphase import phase_sums, snapshots
 from .plotting import plt, save
 
 DEFAULT_RESOLUTION = 20
-RESOLUTIONS = (10, 20, 30)
+RESOLUTIONS = (20, 30, 40)
 MAIN_ERROR = "max_density_error"
 KE_TOL = 1.05
 

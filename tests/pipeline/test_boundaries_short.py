@@ -38,3 +38,37 @@ def test_dam_break_front_short(tmp_path):
     # and never faster than the shallow-water bound
     lead = [abs(v) for vs in r["metrics"]["time_lead_per_point"].values() for v in vs]
     assert lead and max(lead) < 0.25
+
+
+def couette(y, t, v0=2.5e-5, nu=1e-6, L=1e-3, terms=400):
+    """Couette start-up series (validation-data 1b)."""
+    import numpy as np
+    u = v0 * y / L
+    for n in range(1, terms):
+        u = u + 2 * v0 / (n * math.pi) * (-1) ** n * np.sin(n * math.pi * y / L) * \
+            math.exp(-n * n * math.pi**2 * nu * t / L**2)
+    return u
+
+
+def test_couette_moving_wall(tmp_path):
+    """A wall moving at u_w drags the fluid through the virtual no-slip velocity."""
+    import numpy as np
+    from pipeline.solve import solve
+    from solver.io import list_snapshots, read_snapshot
+    assert couette(0.5e-3, 0.225) == pytest.approx(1.07726e-5, rel=1e-4)  # table 1b
+    scene = tmp_path / "couette.yaml"
+    import yaml
+    from pipeline.validation import scene_path
+    d = yaml.safe_load(scene_path("poiseuille").read_text())
+    dx = 1e-4
+    d.update(dx=dx, domain={"lo": [0, 0], "hi": [10 * dx, 1e-3], "periodic": [True, False]},
+             time={"t_end": 0.225, "output_interval": 0.225})
+    d["phases"][0]["c"] = 2.5e-4
+    d["physics"]["gravity"] = None
+    d["initial"]["walls"] = [{"side": "y-"}, {"side": "y+", "velocity": [2.5e-5, 0.0]}]
+    scene.write_text(yaml.safe_dump(d))
+    solve(scene, tmp_path / "run", progress=False)
+    ps, _ = read_snapshot(list_snapshots(tmp_path / "run")[-1])
+    fl = ps.kind == 0
+    err = np.abs(ps.v[fl, 0] - couette(ps.x[fl, 1], 0.225)).max() / 2.5e-5
+    assert err < 0.03

@@ -1,0 +1,37 @@
+# 3D swirling pipe flow, coarse: a turbulent-profile inlet (1/7 power law) with the
+# paper's Rankine-like swirl (constant r u_theta, linear in the boundary layer) scaled
+# to S_w = 0.5 by eq 12, in a no-slip pipe of radius R = 1 m and length 4 R, outlet at
+# p = 0. U = 1 m/s, nu = 0.005 m^2/s (Re_D = 400), rho = 1, c = 10 m/s. The swirl number
+# is measured in the section 1 R downstream of the inlet (time mean of the last flow-
+# through) and compared with the imposed one. `--resolution N` = particles per radius.
+name: swirl-pipe
+dim: 3
+dx: 0.16666666666666666
+h_over_dx: 1.0
+domain: {lo: [-1.5, -1.5, 0.0], hi: [1.5, 1.5, 4.0], periodic: [false, false, false]}
+phases:
+  - {name: fluid, rho0: 1.0, mu: 0.005, gamma: 1.0, c: 10.0}
+physics:
+  viscosity: true
+  viscosity_model: morris
+  density: continuity
+time: {t_end: 12.0, output_interval: 1.0}
+initial:
+  fill: box
+  pipe: {axis: z, centre: [0.0, 0.0, 0.0], radius: 1.0}
+boundaries:
+  - name: inlet
+    type: inlet
+    axis: z
+    position: 0.0
+    normal: [0.0, 0.0, 1.0]
+    region: {lo: [-1.0, -1.0, 0.0], hi: [1.0, 1.0, 0.0]}
+    velocity: {profile: turbulent, U: 1.0, swirl: 0.5, centre: [0.0, 0.0, 0.0], r_out: 1.0}
+  - name: outlet
+    type: outlet
+    axis: z
+    position: 4.0
+    normal: [0.0, 0.0, -1.0]
+    region: {lo: [-1.0, -1.0, 4.0], hi: [1.0, 1.0, 4.0]}
+    pressure: 0.0
+output: {checkpoint_every: 2000}
