@@ -125,7 +125,9 @@ def permeable_particles(scene: Scene, first_id: int, mass_of) -> ParticleSet | N
             normal=normal,
             u_imposed=v.copy(),
             u_ref=v.copy(),
-            p_ref=np.full(ps.n, p0))
+            p_ref=np.full(ps.n, p0),
+            # inlet buffers are recycled upstream when they enter (solver.boundaries.permeable)
+            recycle=(kind == Kind.BUFFER).astype(np.int8) * (b.type == "inlet"))
         parts.append(ps)
     out = parts[0]
     for p in parts[1:]:

@@ -238,7 +238,7 @@ def box_lattice(scene: Scene) -> ParticleSet:
         n = ps.n
         ps.extra.update(patch=np.full(n, -1, np.int16), marker_id=np.full(n, -1, np.int64),
                         normal=np.zeros((n, scene.dim)), u_imposed=np.zeros((n, scene.dim)),
-                        u_ref=np.zeros((n, scene.dim)), p_ref=np.zeros(n))
+                        u_ref=np.zeros((n, scene.dim)), p_ref=np.zeros(n), recycle=np.zeros(n, np.int8))
         ps.append(permeable_particles(scene, ps.next_id, mass_of))
     return ps
 

@@ -108,33 +108,40 @@ class PermeableBoundaries:
         for ip, pt in enumerate(self.patches):
             s = self._signed(ps, pt)
             mine = patch == ip
+            flux[pt.name] = 0.0
             if pt.kind == INLET:
                 cross = mine & (ps.kind == Kind.BUFFER) & (s > 0.0)
                 if cross.any():
                     idx = np.nonzero(cross)[0]
+                    # only the inlet's own buffers are replaced; a fluid particle that
+                    # flowed back (recycle = 0) just re-enters
+                    own = idx[ps.extra["recycle"][idx] == 1]
                     shift = np.zeros(self.dim)
                     shift[pt.axis] = -pt.sign * self.layers * self.dx
-                    nb_ = ps.take(idx)
+                    nb_ = ps.take(own)
                     nb_.x += shift
                     new_buffers.append(nb_)
                     ps.kind[idx] = Kind.FLUID
                     patch[idx] = -1
                     ps.extra["marker_id"][idx] = -1
-                flux[pt.name] = float(ps.m[cross].sum())
-                lost = mine & (ps.kind == Kind.BUFFER) & (s < -(self.radius + self.dx))
-                keep &= ~lost
-            else:
-                leave = (ps.kind == Kind.FLUID) & (s < 0.0) & self._in_region(ps, pt)
-                if leave.any():
-                    tree, ids = self._marker_tree(ps, ip)
-                    idx = np.nonzero(leave)[0]
-                    _, q = tree.query(np.delete(ps.x[idx], pt.axis, axis=1))
-                    ps.kind[idx] = Kind.BUFFER
-                    patch[idx] = ip
-                    ps.extra["marker_id"][idx] = ids[q]
-                flux[pt.name] = -float(ps.m[leave].sum())
-                gone = mine & (ps.kind == Kind.BUFFER) & (s < -self.radius)
-                keep &= ~gone
+                    ps.extra["recycle"][idx] = 0
+                    flux[pt.name] += float(ps.m[idx].sum())
+            # fluid leaving through the plane (outflow, or backflow through an inlet)
+            # becomes a buffer of the nearest marker
+            leave = (ps.kind == Kind.FLUID) & (s < 0.0) & self._in_region(ps, pt)
+            if leave.any():
+                tree, ids = self._marker_tree(ps, ip)
+                idx = np.nonzero(leave)[0]
+                _, q = tree.query(np.delete(ps.x[idx], pt.axis, axis=1))
+                ps.kind[idx] = Kind.BUFFER
+                patch[idx] = ip
+                ps.extra["marker_id"][idx] = ids[q]
+                ps.extra["recycle"][idx] = 0
+                flux[pt.name] -= float(ps.m[idx].sum())
+            # buffers beyond the buffer layer are deleted (an inlet's own buffers are
+            # recycled upstream, so only backflow reaches that far there)
+            gone = mine & (ps.kind == Kind.BUFFER) & (s < -(self.radius + (self.dx if pt.kind == INLET else 0.0)))
+            keep &= ~gone
         if not keep.all():
             ps.reorder(np.nonzero(keep)[0])
         for nb_ in new_buffers:
