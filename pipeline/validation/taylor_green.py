@@ -18,7 +18,9 @@ from .plotting import series_plot
 
 DEFAULT_RESOLUTION = 100
 RESOLUTIONS = (25, 50, 100)
-MAIN_ERROR = "linf_max_velocity"
+#: the convergence study uses the L1 velocity error: below 1 % the max-velocity error is
+#: set by the noise of single particles (measured 1.15, 0.14, 0.45 % at nx = 25, 50, 100)
+MAIN_ERROR = "l1_velocity"
 RE = 100.0
 
 #: Tolerances. linf at t = 0.5: the issue's target of 1 % at nx = 100 (PySPH's EDAC
