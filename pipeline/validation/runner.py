@@ -6,7 +6,7 @@ from pathlib import Path
 
 from solver.io import write_json_atomic
 
-from solver.run import run
+from solver.run import SolverDiverged, run
 
 from ..scene import load_scene
 from ..solve import initial_particles, solver_config
@@ -25,8 +25,16 @@ def run_case(name: str, out, *, resolution: int | None = None, shifting: bool | 
     scene = load_scene(path, overrides)
     out = Path(out)
     rundir = out / "run"
-    stats = run(solver_config(scene), initial_particles(scene, path), rundir,
-                scene_yaml=scene.to_yaml(), progress=progress)
+    try:
+        stats = run(solver_config(scene), initial_particles(scene, path), rundir,
+                    scene_yaml=scene.to_yaml(), progress=progress)
+    except SolverDiverged as e:  # a failed case still reports, with the reason
+        result = {"case": name, "dim": scene.dim, "resolution": res, "n_particles": None,
+                  "n_steps": None, "wall_s": None, "particle_steps_per_s": None,
+                  "metrics": {"diverged": str(e)}, "reference": None, "tolerance": None,
+                  "passed": False}
+        write_json_atomic(out / "result.json", result)
+        return result
     ev = mod.evaluate(rundir, scene)
     result = {
         "case": name, "dim": scene.dim, "resolution": res, "n_particles": stats.n_particles,
@@ -51,7 +59,7 @@ def run_convergence(name: str, out, *, shifting: bool | None = None, progress: b
     out = Path(out)
     rows = [run_case(name, out / f"res_{r}", resolution=r, shifting=shifting, progress=progress)
             for r in mod.RESOLUTIONS]
-    errs = [r["metrics"][mod.MAIN_ERROR] for r in rows]
+    errs = [r["metrics"].get(mod.MAIN_ERROR, float("nan")) for r in rows]
     summary = {"case": name, "error": mod.MAIN_ERROR, "resolutions": list(mod.RESOLUTIONS),
                "errors": errs, "wall_s": [r["wall_s"] for r in rows],
                "n_particles": [r["n_particles"] for r in rows],
