@@ -18,6 +18,11 @@ import sys
 STAGES: dict[str, tuple[str, str]] = {
     "solve": ("pipeline.stages.solve_cmd", "run the SPH solver on a scene into a run directory"),
     "validate": ("pipeline.validation.cli", "run a named validation case and write result.json"),
+    "geometry": ("pipeline.stages.geometry_cmd", "parametric nozzle (gmsh OCC) or user CAD -> patch-tagged STL/STEP"),
+    "repair": ("pipeline.stages.repair_cmd", "check and repair an STL (trimesh); refuse what cannot be closed"),
+    "offset": ("pipeline.stages.offset_cmd", "wall shell of thickness R behind the wall patches (manifold3d)"),
+    "lattice": ("pipeline.stages.lattice_cmd", "Cartesian lattice: fluid, wall, markers, buffers, phases"),
+    "pack": ("pipeline.stages.pack_cmd", "pack near-wall particles in their volumes; quality report"),
     "average": ("pipeline.stages.average_cmd", "Eulerian time mean/RMS on a plane and (r, z) crowns"),
     "droplets": ("pipeline.stages.droplets_cmd", "connected-component labelling of liquid droplets"),
     "tree": ("pipeline.stages.tree_cmd", "fragmentation tree, breakup activity (eq 10), q-spectrum"),

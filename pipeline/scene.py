@@ -165,9 +165,6 @@ class InletVelocity(Strict):
         "(mean 1/7 power law, no fluctuations) or uniform")
     U: Velocity = Field(description="bulk (area-mean) axial velocity [m/s], > 0")
     swirl: float = Field(0.0, ge=-5, le=5, description="swirl number S_w of eq 12 (3D; < 0 counter-rotates)")
-    centre: list[Length] | None = Field(None, description="point on the pipe/annulus axis (3D) [m]")
-    r_in: Length = Field(0.0, ge=0, description="inner radius of an annular inlet (0: pipe) [m]")
-    r_out: Length | None = Field(None, gt=0, description="outer radius of a pipe/annular inlet (3D) [m]")
     boundary_layer: Length | None = Field(None, gt=0, description="swirl boundary-layer thickness "
                                           "(default: 10 % of the gap) [m]")
 
@@ -181,6 +178,10 @@ class Permeable(Strict):
     position: Length = Field(description="plane position [m]")
     normal: list[float] = Field(description="unit marker normal, pointing into the domain")
     region: "Box" = Field(description="box bounding the patch face (its extent along axis is ignored)")
+    centre: list[Length] | None = Field(None, description="3D: a point on the axis of a circular or "
+                                        "annular face (the patch normal is the axis) [m]")
+    r_in: Length = Field(0.0, ge=0, description="3D: inner radius of an annular face (0: a disc) [m]")
+    r_out: Length | None = Field(None, gt=0, description="3D: outer radius of a circular/annular face [m]")
     phase: str | None = Field(None, description="phase injected (inlet) / expected (default: first)")
     velocity: InletVelocity | None = Field(None, description="inlet only: imposed velocity")
     pressure: Pressure | None = Field(None, description="outlet only: imposed pressure [Pa]")
@@ -193,7 +194,9 @@ class Pipe(Strict):
 
     axis: Literal["x", "y", "z"] = "z"
     centre: list[Length] = Field(description="a point on the pipe axis [m]")
-    radius: Length = Field(gt=0, description="inner (fluid) radius [m]")
+    radius: Length = Field(gt=0, description="outer radius of the fluid [m]")
+    inner_radius: Length = Field(0.0, ge=0, description="radius of a central rod (an annulus, e.g. "
+                                 "the swirl splitter); 0: none [m]")
     slip: bool = Field(False, description="slip instead of no-slip pipe wall")
 
 
@@ -323,8 +326,8 @@ class Scene(Strict):
                 if b.velocity.U <= 0:
                     raise ValueError(f"{where}: the inlet profile has a negative or zero flow rate "
                                      f"(U = {b.velocity.U:g} m/s); U is the bulk velocity along the normal")
-                if d == 3 and b.velocity.r_out is None:
-                    raise ValueError(f"{where}: a 3D inlet needs velocity.r_out (and centre)")
+                if d == 3 and b.r_out is None:
+                    raise ValueError(f"{where}: a 3D inlet needs r_out (and centre) for its profile")
             if self.domain.periodic[k]:
                 raise ValueError(f"{where}: axis {b.axis} is periodic; a permeable patch needs a "
                                  "non-periodic axis")

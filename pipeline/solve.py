@@ -201,8 +201,10 @@ def box_lattice(scene: Scene) -> ParticleSet:
         rel = x - np.asarray(ini.pipe.centre, float)
         rel[:, ax] = 0.0
         r = np.linalg.norm(rel, axis=1)
-        fluid &= r < ini.pipe.radius
-        group[(r >= ini.pipe.radius) & (r < ini.pipe.radius + nlay * dx) & (group < 0)] = len(ini.walls)
+        r0, r1 = ini.pipe.inner_radius, ini.pipe.radius
+        fluid &= (r < r1) & (r > r0)
+        wall = ((r >= r1) & (r < r1 + nlay * dx)) | ((r <= r0) & (r > r0 - nlay * dx))
+        group[wall & (group < 0)] = len(ini.walls)
     keep = fluid | (group >= 0)
     x, group, fluid = x[keep], group[keep], fluid[keep]
     if ini.perturb > 0:

@@ -24,7 +24,8 @@ from .config import SolverConfig
 from .kernels import get_kernel
 from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, min_image
 from .particles import Kind, ParticleSet
-from .terms.density import continuity_pair, delta_diffusion_pair, make_summation_density
+from .terms.density import (continuity_pair, delta_diffusion_pair, make_renormalised_density_gradient,
+                             make_summation_density)
 from .terms.eos import apply_eos
 from .terms.pressure import pressure_pair
 from .terms.interface import hu_adams_pressure_pair
@@ -60,7 +61,7 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
     @nb.njit(cache=True, parallel=True, fastmath=False)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
                    periodic, K, eta2, g, w_dx, shift_A, shift_n, delta, c_phase, v_visc, noslip,
-                   fst, acc, gradc, gradv, drho):
+                   fst, grad_rho, acc, gradc, gradv, drho):
         n, dim = x.shape
         for i in nb.prange(n):
             if kind[i] != 0:
@@ -103,6 +104,15 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
                     # so the one-sided sum of the Molteni term does not erode it
                     if kind[j] <= 1:
                         drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
+                        # Antuono 2010 correction -(<grad rho>_a + <grad rho>_b) of psi_ab;
+                        # a wall continues the fluid's field, so it takes the fluid's gradient
+                        jj_ = np.int64(j) if kind[j] == 0 else np.int64(i)
+                        gsum = (grad_rho[i, 0] + grad_rho[jj_, 0]) * d0
+                        if dim > 1:
+                            gsum += (grad_rho[i, 1] + grad_rho[jj_, 1]) * d1
+                        if dim > 2:
+                            gsum += (grad_rho[i, 2] + grad_rho[jj_, 2]) * d2
+                        drho_i -= delta * h * c_i * vol[j] * gsum * gw
                 if VISC and noslip[j]:
                     # v_visc: v, or the virtual no-slip velocity of a wall (terms.walls)
                     w0 = vi0 - v_visc[j, 0]
@@ -183,6 +193,7 @@ class Scheme:
         self.norm = kern.norm(cfg.dim, cfg.h)
         self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
         self.density_pass = make_summation_density(kern.w)
+        self.density_gradient = make_renormalised_density_gradient(kern.dw)
         self.wall_state = make_wall_state(kern.w)
         self.slip = np.asarray(cfg.wall_slip, dtype=np.bool_)
         self.continuity = cfg.density == "continuity"
@@ -258,10 +269,14 @@ class Scheme:
         gradc = np.empty(shape_c)
         gradv = np.empty((shape_c[0], cfg.dim, cfg.dim))
         drho = ps.extra.setdefault("drho", np.zeros(ps.n)) if self.continuity else np.empty(0)
+        grad_rho = np.zeros((ps.n if self.continuity else 0, cfg.dim))
+        if self.continuity and cfg.delta > 0:
+            self.density_gradient(ps.x, ps.rho, ps.vol, ps.kind, nl.nbr, nl.count, cfg.h, self.norm,
+                                  box.length, box.periodic, grad_rho)
         self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
                         nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
                         self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
-                        v_visc, noslip, fst, acc, gradc, gradv, drho)
+                        v_visc, noslip, fst, grad_rho, acc, gradc, gradv, drho)
         limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
                             ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)
         # pairs really evaluated: neighbour search candidates aside, density + force passes

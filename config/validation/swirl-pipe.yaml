@@ -1,7 +1,7 @@
-# 3D swirling pipe flow, coarse: a turbulent-profile inlet (1/7 power law) with the
-# paper's Rankine-like swirl (constant r u_theta, linear in the boundary layer) scaled
-# to S_w = 0.5 by eq 12, in a no-slip pipe of radius R = 1 m and length 4 R, outlet at
-# p = 0. U = 1 m/s, nu = 0.005 m^2/s (Re_D = 400), rho = 1, c = 10 m/s. The swirl number
+# 3D swirling annular pipe flow, coarse: a turbulent-profile inlet (1/7 power law)
+# with the paper's Rankine-like swirl (constant r u_theta, linear in the boundary
+# layers) scaled to S_w = 0.5 by eq 12, in a no-slip annulus R_in = 0.4 m (a central
+# rod, like the paper's swirl splitter) to R = 1 m, length 4 R, outlet at p = 0. U = 1 m/s, nu = 0.005 m^2/s (Re_D = 400), rho = 1, c = 10 m/s. The swirl number
 # is measured in the section 1 R downstream of the inlet (time mean of the last flow-
 # through) and compared with the imposed one. `--resolution N` = particles per radius.
 name: swirl-pipe
@@ -18,7 +18,7 @@ physics:
 time: {t_end: 12.0, output_interval: 1.0}
 initial:
   fill: box
-  pipe: {axis: z, centre: [0.0, 0.0, 0.0], radius: 1.0}
+  pipe: {axis: z, centre: [0.0, 0.0, 0.0], radius: 1.0, inner_radius: 0.4}
 boundaries:
   - name: inlet
     type: inlet
@@ -26,12 +26,18 @@ boundaries:
     position: 0.0
     normal: [0.0, 0.0, 1.0]
     region: {lo: [-1.0, -1.0, 0.0], hi: [1.0, 1.0, 0.0]}
-    velocity: {profile: turbulent, U: 1.0, swirl: 0.5, centre: [0.0, 0.0, 0.0], r_out: 1.0}
+    centre: [0.0, 0.0, 0.0]
+    r_in: 0.4
+    r_out: 1.0
+    velocity: {profile: turbulent, U: 1.0, swirl: 0.5}
   - name: outlet
     type: outlet
     axis: z
     position: 4.0
     normal: [0.0, 0.0, -1.0]
     region: {lo: [-1.0, -1.0, 4.0], hi: [1.0, 1.0, 4.0]}
+    centre: [0.0, 0.0, 4.0]
+    r_in: 0.4
+    r_out: 1.0
     pressure: 0.0
 output: {checkpoint_every: 2000}

@@ -244,8 +244,8 @@ class CadResult:
     files: dict
 
 
-def build_nozzle(nz: Nozzle, out_dir: str | Path, *, mesh_size: float = 0.6e-3,
-                 mesh_curvature: int = 40) -> CadResult:
+def build_nozzle(nz: Nozzle, out_dir: str | Path, *, mesh_size: float = 1.0e-3,
+                 mesh_curvature: int = 20) -> CadResult:
     """Build the nozzle in gmsh OCC and write, into ``out_dir``, ``fluid.step``,
     ``fluid.msh`` (physical groups = patches), ``fluid.stl`` + ``fluid.patches.json``
     (per-face patch tags) and ``liquid.stl`` (the liquid-duct region)."""

@@ -324,3 +324,77 @@ def first_hit(tri, origins, directions) -> np.ndarray:
     _ray_exit(np.ascontiguousarray(tri, np.float64), np.ascontiguousarray(origins, np.float64),
               np.ascontiguousarray(directions, np.float64), out)
     return out
+
+
+@nb.njit(cache=True)
+def _bin2d(tri, lo, cell, n0, n1):
+    m = tri.shape[0]
+    cnt = np.zeros(n0 * n1 + 1, np.int64)
+    for pas in range(2):
+        if pas == 1:
+            for c in range(n0 * n1):
+                cnt[c + 1] += cnt[c]
+            fill = cnt[:-1].copy()
+            items = np.empty(cnt[n0 * n1], np.int64)
+        for t in range(m):
+            a0 = max(0, int((min(tri[t, 0, 0], tri[t, 1, 0], tri[t, 2, 0]) - lo[0]) / cell))
+            a1 = min(n0 - 1, int((max(tri[t, 0, 0], tri[t, 1, 0], tri[t, 2, 0]) - lo[0]) / cell))
+            b0 = max(0, int((min(tri[t, 0, 1], tri[t, 1, 1], tri[t, 2, 1]) - lo[1]) / cell))
+            b1 = min(n1 - 1, int((max(tri[t, 0, 1], tri[t, 1, 1], tri[t, 2, 1]) - lo[1]) / cell))
+            for a in range(a0, a1 + 1):
+                for b in range(b0, b1 + 1):
+                    cid = a * n1 + b
+                    if pas == 0:
+                        cnt[cid + 1] += 1
+                    else:
+                        items[fill[cid]] = t
+                        fill[cid] += 1
+    return cnt, items
+
+
+@nb.njit(cache=True, parallel=True)
+def _winding_binned(tri, lo, cell, n0, n1, start, items, pts, out):
+    for q in nb.prange(pts.shape[0]):
+        px, py, pz = pts[q, 0] + 1.234567e-13, pts[q, 1] + 2.718281e-13, pts[q, 2]
+        a = int((px - lo[0]) / cell)
+        b = int((py - lo[1]) / cell)
+        w = 0
+        if 0 <= a < n0 and 0 <= b < n1:
+            cid = a * n1 + b
+            for s in range(start[cid], start[cid + 1]):
+                t = items[s]
+                ax, ay = tri[t, 0, 0], tri[t, 0, 1]
+                bx, by = tri[t, 1, 0], tri[t, 1, 1]
+                cx, cy = tri[t, 2, 0], tri[t, 2, 1]
+                area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+                if area == 0.0:
+                    continue
+                w0 = (bx - px) * (cy - py) - (by - py) * (cx - px)
+                w1 = (cx - px) * (ay - py) - (cy - py) * (ax - px)
+                w2 = (ax - px) * (by - py) - (ay - py) * (bx - px)
+                if area > 0:
+                    ok = w0 >= 0 and w1 >= 0 and w2 >= 0
+                else:
+                    ok = w0 <= 0 and w1 <= 0 and w2 <= 0
+                if not ok:
+                    continue
+                z = (w0 * tri[t, 0, 2] + w1 * tri[t, 1, 2] + w2 * tri[t, 2, 2]) / area
+                if z > pz:
+                    w += -1 if area > 0 else 1
+        out[q] = w
+
+
+def contains_binned(tri: np.ndarray, pts: np.ndarray, cell: float | None = None) -> np.ndarray:
+    """:func:`contains` through a 2D (xy) bin grid of the triangles: for many points."""
+    tri = np.ascontiguousarray(tri, np.float64)
+    pts = np.ascontiguousarray(pts, np.float64)
+    lo = tri.reshape(-1, 3).min(0)
+    hi = tri.reshape(-1, 3).max(0)
+    if cell is None:
+        cell = max(float(np.sqrt(np.prod(hi[:2] - lo[:2]) / max(len(tri), 1))) * 2, 1e-12)
+    n0 = max(1, int(np.ceil((hi[0] - lo[0]) / cell)) + 1)
+    n1 = max(1, int(np.ceil((hi[1] - lo[1]) / cell)) + 1)
+    start, items = _bin2d(tri, lo, cell, n0, n1)
+    out = np.empty(len(pts), np.int64)
+    _winding_binned(tri, lo, cell, n0, n1, start, items, pts, out)
+    return out < 0

@@ -156,8 +156,8 @@ class Geometry(_Strict):
     file: UserGeometry | None = Field(None, description="user geometry when source = file")
     gas_phase: str | None = Field(None, description="phase of the gas regions (default: the first phase)")
     liquid_phase: str | None = Field(None, description="phase of the liquid duct (default: the second phase, if any)")
-    mesh_size: Length = Field(0.6e-3, gt=0, description="[chosen] largest STL edge [m]")
-    mesh_curvature: int = Field(40, ge=8, le=400, description="[chosen] STL edges per 2 pi of surface curvature")
+    mesh_size: Length = Field(1.0e-3, gt=0, description="[chosen] largest STL edge [m]")
+    mesh_curvature: int = Field(20, ge=8, le=400, description="[chosen] STL edges per 2 pi of surface curvature")
     wall_layers: float = Field(3.0, ge=1.0, le=6.0, description="wall shell thickness R in h (paper: R = 3h, the kernel support)")
 
     @model_validator(mode="after")

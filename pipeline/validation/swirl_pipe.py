@@ -26,6 +26,7 @@ def overrides(resolution: int) -> dict:
 
 
 def section_swirl(ps, z0, dx, R):
+    """Eq 12 over the fluid particles within dx of the section z = z0, weights V."""
     fl = ps.kind == 0
     sel = fl & (np.abs(ps.x[:, 2] - z0) < dx)
     x = ps.x[sel]

@@ -1,0 +1,104 @@
+"""Scale benchmark of the preprocessing (issue 5): paper geometry, lattice +
+tagging + packing at several dx, extrapolated to the paper's dx = 33.33 um
+(~68 M particles; budget 24 GiB, 30 min on 2 cores). Writes JSON.
+
+    python benchmarks/preprocess_scale.py --dx 2e-4 1e-4 --pack-iter 20 --out bench.json
+
+Each dx runs in its own process (peak RSS per run). Extrapolation: lattice time
+and memory ~ N (particles), packing ~ N_band x iterations (N_band ~ wall area / dx^2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+PAPER_DX = 33.33e-6
+
+
+def one(dx: float, pack_iter: int, work: Path) -> dict:
+    from pipeline.geometry.cad import build_nozzle
+    from pipeline.geometry.lattice import PhaseSpec, build_lattice
+    from pipeline.geometry.offset import build_shell
+    from pipeline.geometry.packing import pack
+    from pipeline.geometry.patches import read_patched_stl
+    from pipeline.geometry.repair import repair
+    from pipeline.geometry.schema import Nozzle
+    out = {"dx": dx}
+    t = time.perf_counter()
+    build_nozzle(Nozzle(), work, mesh_size=1e-3, mesh_curvature=16)
+    out["geometry_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    mesh, _ = repair(read_patched_stl(work / "fluid.stl"), dx=dx)
+    out["repair_s"] = time.perf_counter() - t
+    R = 3 * dx
+    t = time.perf_counter()
+    (sv, sf), _, _ = build_shell(mesh, R)
+    out["offset_s"] = time.perf_counter() - t
+    liq = read_patched_stl(work / "liquid.stl")
+    t = time.perf_counter()
+    res = build_lattice(mesh, sv[sf], dx, R, PhaseSpec(0, [(1, liq.triangles)], [13.2, 1233.0]))
+    out["lattice_s"] = time.perf_counter() - t
+    out["counts"] = res.counts
+    out["volume_rel_error"] = res.volumes["fluid_lattice"] / res.volumes["fluid_mesh"] - 1
+    out["rss_after_lattice_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+    if pack_iter > 0:
+        t = time.perf_counter()
+        _, rep = pack(res.particles, mesh, sv[sf], dx=dx, h=dx, R=R, max_iter=pack_iter)
+        out["pack_s"] = time.perf_counter() - t
+        out["pack_iterations"] = rep.iterations
+        out["pack_n_moving"] = rep.n_moving
+        out["pack_n_support"] = rep.n_support
+        out["pack_s_per_iter"] = out["pack_s"] / rep.iterations
+        out["pack_before"], out["pack_after"] = rep.before, rep.after
+    out["peak_rss_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+    return out
+
+
+def extrapolate(runs: list[dict], iters_full: int) -> dict:
+    r = min(runs, key=lambda x: x["dx"])
+    s3 = (r["dx"] / PAPER_DX) ** 3
+    s2 = (r["dx"] / PAPER_DX) ** 2
+    est = {"from_dx": r["dx"], "particles": r["counts"]["total"] * s3,
+           "lattice_s": r["lattice_s"] * s3, "memory_lattice_GiB": r["rss_after_lattice_GiB"] * s3}
+    if "pack_s_per_iter" in r:
+        est["pack_support"] = r["pack_n_support"] * s2
+        est["pack_s"] = r["pack_s_per_iter"] * s2 * iters_full
+        est["pack_iterations_assumed"] = iters_full
+    return est
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--dx", type=float, nargs="+", default=[2e-4, 1e-4])
+    p.add_argument("--pack-iter", type=int, default=20)
+    p.add_argument("--out", default="preprocess_scale.json")
+    p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)
+    a = p.parse_args()
+    if a.one is not None:
+        with tempfile.TemporaryDirectory() as d:
+            print(json.dumps(one(a.one, a.pack_iter, Path(d)), default=float))
+        return
+    runs = []
+    for dx in a.dx:
+        res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(a.pack_iter)],
+                             capture_output=True, text=True, check=True)
+        runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
+        print(f"dx {dx:g}: {runs[-1]['counts']['total']} particles, lattice {runs[-1]['lattice_s']:.1f} s, "
+              f"pack {runs[-1].get('pack_s', 0):.1f} s, peak {runs[-1]['peak_rss_GiB']:.2f} GiB", flush=True)
+    from solver.io import write_json_atomic
+    write_json_atomic(a.out, {"runs": runs, "paper_dx": PAPER_DX,
+                              "extrapolated_to_paper_dx": extrapolate(runs, 200),
+                              "note": "extrapolated, not measured: the full size was not run"})
+
+
+if __name__ == "__main__":
+    main()

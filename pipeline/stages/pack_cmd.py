@@ -1,0 +1,23 @@
+"""`airblast pack SCENE --in particles.h5 --fluid fluid.stl --shell shell.stl --out packed.h5`."""
+
+
+def add_arguments(p):
+    p.add_argument("scene", help="scene YAML (dx, h_over_dx, kernel)")
+    p.add_argument("--in", dest="input", required=True, help="particle file from `airblast lattice`")
+    p.add_argument("--fluid", required=True, help="fluid STL (the CAD surface constraint)")
+    p.add_argument("--shell", required=True, help="wall shell STL (escape check)")
+    p.add_argument("--out", required=True, help="packed particle file (.h5); report beside it (.json)")
+    p.add_argument("--max-iter", type=int, default=200)
+    p.add_argument("--tol", type=float, default=1e-3, help="stop when max displacement per step < tol dx")
+    p.add_argument("--seed", type=int, default=0)
+
+
+def run(args) -> int:
+    from ..geometry.stages import pack_stage
+    from ..scene import load_scene
+    man = pack_stage(load_scene(args.scene), args.input, args.fluid, args.shell, args.out,
+                     max_iter=args.max_iter, tol=args.tol, seed=args.seed)
+    esc = man["after"]["escaped"]
+    print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
+          f"escaped {esc}")
+    return 0 if esc["fluid"] == 0 and esc["wall"] == 0 else 3

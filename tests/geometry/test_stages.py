@@ -1,0 +1,44 @@
+"""Stage functions end to end on a user STL (pipe in mm, patches by plane)."""
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from pipeline.scene import parse_scene
+
+
+def _scene(path):
+    return parse_scene({
+        "name": "pipe", "dim": 3, "dx": "0.1 mm",
+        "domain": {"lo": [-0.002, -0.002, -0.001], "hi": [0.002, 0.002, 0.003], "periodic": [False] * 3},
+        "phases": [{"name": "gas", "preset": "paper_gas"}, {"name": "liquid", "preset": "paper_liquid"}],
+        "time": {"t_end": 1e-3, "output_interval": 1e-4},
+        "geometry": {"source": "file", "file": {
+            "path": str(path), "unit": "mm",
+            "patches": [{"name": "inlet", "role": "inlet", "plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}},
+                        {"name": "outlet", "role": "outlet", "plane": {"point": [0, 0, "2 mm"], "normal": [0, 0, 1]}},
+                        {"name": "wall", "role": "wall_noslip"}],
+            "phase_regions": [{"phase": "liquid", "box": {"lo": [-1, -1, "1 mm"], "hi": [1, 1, 1]}}]}}})
+
+
+def test_user_stl_pipeline(tmp_path):
+    from pipeline.geometry.stages import geometry_stage, lattice_stage, offset_stage, repair_stage
+    m = trimesh.creation.cylinder(radius=1.0, height=2.0, sections=32)
+    m.apply_translation([0, 0, 1.0])
+    m.export(tmp_path / "pipe_mm.stl")
+    scene = _scene(tmp_path / "pipe_mm.stl")
+    g = geometry_stage(scene, tmp_path / "geo", scene_dir=tmp_path)
+    assert g["patches"]["inlet"] > 0 and g["patches"]["outlet"] > 0
+    assert g["volume_stl"] == pytest.approx(np.pi * 1e-6 * 2e-3, rel=0.01)
+    repair_stage(tmp_path / "geo" / "fluid.stl", tmp_path / "rep" / "fluid.stl", dx=scene.dx)
+    off = offset_stage(tmp_path / "rep" / "fluid.stl", tmp_path / "off", R=3 * scene.h, n_samples=200)
+    assert off["passed"]
+    lat = lattice_stage(scene, tmp_path / "rep" / "fluid.stl", tmp_path / "off" / "shell.stl",
+                        tmp_path / "lat" / "particles.h5")
+    assert abs(lat["volume_rel_error"]) < 0.03
+    assert lat["counts"]["fluid_phase1"] > 0 and lat["counts"]["marker"] > 0
+    assert (tmp_path / "lat" / "particles.png").stat().st_size > 1000
+    rep = json.loads((tmp_path / "lat" / "particles.json").read_text())
+    assert set(rep["outputs"]) == {str(tmp_path / "lat" / "particles.h5"), str(tmp_path / "lat" / "particles.png")}

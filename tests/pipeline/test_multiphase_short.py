@@ -1,0 +1,61 @@
+"""Short versions of the multiphase validation cases (issue 4), with their checks."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pipeline.scene import load_scene
+from pipeline.solve import box_lattice
+from pipeline.validation import RESULT_KEYS, scene_path
+from pipeline.validation.runner import run_case
+
+
+def test_liquid_sheet_short_runs_conserves_mass(tmp_path):
+    """Paper materials (ratio 93, mu_l 0.2 Pa s, sigma 0.0636), 100 m/s gas: 90 steps."""
+    r = run_case("liquid-sheet", tmp_path, resolution=10, progress=False,
+                 extra_overrides={"time": {"t_end": 2.0e-5, "output_interval": 1.0e-5}})
+    assert set(RESULT_KEYS) <= set(json.loads((tmp_path / "result.json").read_text()))
+    m = r["metrics"]
+    assert m["finite"] and m["mass_error"] == 0.0 and m["phase_mass_error"] == 0.0
+    assert m["ke_max_over_initial"] <= 1.05
+    assert m["max_density_error"] < 0.01
+    assert r["passed"]
+
+
+def test_square_droplet_short(tmp_path):
+    """N = 20 (R/dx = 3.4) to t = 0.3: the square rounds off, area within 2 %,
+    parasitic velocity decays; the jump is only checked to be the right sign and
+    order here (the full case checks 5 % at R/dx >= 13)."""
+    r = run_case("square-droplet", tmp_path, resolution=20, progress=False,
+                 extra_overrides={"time": {"t_end": 0.3, "output_interval": 0.1}})
+    m = r["metrics"]
+    assert m["area_error"] < 0.02
+    assert 0.5 < m["pressure_jump"] / r["reference"]["pressure_jump"] < 1.5
+    assert m["max_velocity_history"][-1] < m["max_velocity_history"][1]
+
+
+def test_rayleigh_taylor_initial_state_is_layered_and_hydrostatic():
+    sc = load_scene(scene_path("rayleigh-taylor"), {"dx": 0.05})
+    ps = box_lattice(sc)
+    fl = ps.kind == 0
+    heavy = ps.phase == 1
+    x, y = ps.x[:, 0], ps.x[:, 1]
+    iface = 1 - 0.15 * np.sin(2 * np.pi * x)
+    assert np.all(heavy[fl] == (y[fl] > iface[fl]))
+    # hydrostatic: p grows downwards with the local density
+    p = ps.rho - np.array([1.0, 1.8])[ps.phase]  # c^2 (rho - rho0) / c^2
+    col = fl & (np.abs(x - 0.025) < 1e-9)
+    order = np.argsort(-y[col])
+    assert np.all(np.diff(p[col][order]) > 0)
+    dp_total = p[col][order][-1] * 100.0**2
+    assert dp_total == pytest.approx(1.8 * (2 - iface[col][0]) + 1.0 * iface[col][0] - 0.05 * 1.0, rel=0.05)
+
+
+def test_rayleigh_taylor_short_conserves_phases(tmp_path):
+    r = run_case("rayleigh-taylor", tmp_path, resolution=10, progress=False,
+                 extra_overrides={"time": {"t_end": 0.2, "output_interval": 0.1}})
+    m = r["metrics"]
+    assert m["mass_error_max"] < 1e-12
+    assert m["volume_error_max"] < 0.01
+    assert m["spike_monotonic"]
