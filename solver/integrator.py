@@ -63,6 +63,7 @@ class PredictorCorrector:
         bnd = self.scheme.boundaries
         if bnd is not None:  # inflow/outflow changes the particle count: redo v_eval
             bnd.dt = dt
+            bnd.constrain_buffers(ps, dt)
             self.flux = bnd.update_topology(ps)
             a = ps.extra["a"]
             v_eval = ps.v + np.where(ps.kind[:, None] == 0, 0.5 * dt * a, 0.0)

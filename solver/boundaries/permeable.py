@@ -98,6 +98,20 @@ class PermeableBoundaries:
             self._trees[key] = (cKDTree(pts), ps.id[mk].copy())
         return self._trees[key]
 
+    def constrain_buffers(self, ps: ParticleSet, dt: float) -> None:
+        """Buffers are convected along their patch normal only: the drift of the
+        integrator moved them by dt v, so take back the tangential part (a swirling
+        buffer would otherwise leave its layer sideways, into the walls)."""
+        buf = np.nonzero(ps.kind == Kind.BUFFER)[0]
+        if buf.size == 0:
+            return
+        patch = ps.extra["patch"][buf]
+        for ip, pt in enumerate(self.patches):
+            rows = buf[patch == ip]
+            for k in range(self.dim):
+                if k != pt.axis:
+                    ps.x[rows, k] -= dt * ps.v[rows, k]
+
     def update_topology(self, ps: ParticleSet) -> dict:
         """Convert, create and delete particles in place; returns the fluid mass that
         entered (> 0) or left (< 0) through each patch in this step."""
