@@ -136,6 +136,9 @@ class Output(Strict):
     checkpoint_every: int = Field(500, ge=1, description="steps between checkpoints")
     keep_checkpoints: int = Field(2, ge=1, description="checkpoints kept on disk")
     sort_every: int = Field(20, ge=1, description="steps between cell-order locality sorts")
+    probes: list[list[Length]] = Field(default_factory=list, description="probe points [m]: velocity "
+                                       "and pressure written to RUNDIR/probes.h5 (for `airblast spectra`)")
+    probe_every: int = Field(1, ge=1, description="steps between probe samples")
 
 
 class VelocityField(Strict):
@@ -291,6 +294,9 @@ class Scene(Strict):
         for k in range(d):
             if self.domain.hi[k] <= self.domain.lo[k]:
                 raise ValueError(f"domain.hi[{k}] must exceed domain.lo[{k}]")
+        for i, pt in enumerate(self.output.probes):
+            if len(pt) != d:
+                raise ValueError(f"output.probes[{i}] needs {d} coordinates for dim = {d}")
         if self.physics.gravity is not None and len(self.physics.gravity) != d:
             raise ValueError(f"physics.gravity needs {d} entries for dim = {d}")
         for w in self.initial.walls:

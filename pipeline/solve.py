@@ -38,6 +38,7 @@ def solver_config(scene: Scene) -> SolverConfig:
         wall_slip=tuple(w.slip for w in scene.initial.walls)
         + ((scene.initial.pipe.slip,) if scene.initial.pipe is not None else ()),
         permeable=patch_configs(scene),
+        probes=tuple(tuple(pt) for pt in scene.output.probes), probe_every=scene.output.probe_every,
     )
 
 

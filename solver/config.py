@@ -104,3 +104,5 @@ class SolverConfig:
     #: per wall group (``extra['group']`` of wall particles): True = slip, False = no-slip
     wall_slip: tuple[bool, ...] = field(default_factory=tuple)
     permeable: tuple[PermeablePatch, ...] = field(default_factory=tuple)
+    probes: tuple[tuple[float, ...], ...] = field(default_factory=tuple)  # points [m]
+    probe_every: int = 1  # steps between probe samples

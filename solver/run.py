@@ -130,11 +130,17 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
     integ = PredictorCorrector(scheme)
     ckpt_dir = rundir / "checkpoints"
     eps = 1e-12 * cfg.t_end
+    probes = None
+    if cfg.probes:
+        from .probes import Probes
+        probes = Probes(cfg.probes, scheme.radius, scheme.kernel.w, cfg.h, scheme.norm)
     if restart:
         ck = latest_checkpoint(rundir)
         if ck is None:
             raise FileNotFoundError(f"{rundir}: --restart given but there is no checkpoint in {ckpt_dir}")
         ps, state = read_checkpoint(ck)
+        if probes is not None:
+            probes.resume(rundir, state["time"])
     else:
         if ps is None:
             raise ValueError("particles are required unless restarting")
@@ -153,6 +159,9 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
         write_snapshot(snapshot_path(rundir, 0), ps, time=0.0, step=0, dx=cfg.dx,
                        extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
         write_xdmf(rundir)
+        if probes is not None:
+            probes.sample(ps, 0.0)
+            probes.write(rundir)
         _checkpoint(rundir, ps, state, cfg)
 
     threads_before = numba.get_num_threads()
@@ -191,6 +200,8 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             if bad is not None:
                 _fail(rundir, ps, state, cfg, bad)
             state["dt"] = dt_next
+            if probes is not None and state["step"] % cfg.probe_every == 0:
+                probes.sample(ps, state["time"])
             if abs(state["time"] - t_out) <= eps:
                 state["time"] = t_out
                 write_snapshot(snapshot_path(rundir, state["step"]), ps, time=t_out, step=state["step"],
@@ -198,9 +209,15 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
                                attrs={"boundary_mass": state.get("boundary_mass", {})})
                 write_xdmf(rundir)
                 state["out_index"] += 1
+                if probes is not None:
+                    probes.write(rundir)
             if state["step"] % cfg.checkpoint_every == 0:
+                if probes is not None:
+                    probes.write(rundir)
                 _checkpoint(rundir, ps, state, cfg)
             prog.update(state["step"], state["time"], dt, ps, psteps)
+        if probes is not None:
+            probes.write(rundir)
         _checkpoint(rundir, ps, state, cfg)
     finally:
         prog.close()

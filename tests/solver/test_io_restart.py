@@ -21,7 +21,7 @@ SCENE = {
     "phases": [{"name": "f", "rho0": 1.0, "mu": 0.01, "gamma": 1.0, "c": 10.0}],
     "physics": {"shifting": {"enabled": True}},
     "time": {"t_end": 0.06, "output_interval": 0.02},
-    "output": {"checkpoint_every": 10, "fields": ["a"]},
+    "output": {"checkpoint_every": 10, "fields": ["a"], "probes": [[0.25, 0.5], [0.6, 0.1]]},
     "initial": {"velocity": {"profile": "taylor_green"}, "perturb": 0.1, "seed": 3},
 }
 
@@ -90,6 +90,11 @@ def test_restart_is_bit_identical(tmp_path):
     assert a_at["step"] == b_at["step"]
     for k in a:
         assert np.array_equal(a[k], b[k]), k
+    # the probe series continues exactly too
+    with h5py.File(tmp_path / "full" / "probes.h5") as fa, h5py.File(tmp_path / "part" / "probes.h5") as fb:
+        assert fa["v"].shape[0] == a_at["step"] + 1
+        for k in ("time", "v", "p"):
+            assert np.array_equal(fa[k][...], fb[k][...]), k
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
@@ -123,3 +128,13 @@ def test_divergence_stops_with_message_and_keeps_checkpoint(tmp_path):
         solve(scene, tmp_path / "bad", progress=False)
     assert latest_checkpoint(tmp_path / "bad") is not None
     assert list((tmp_path / "bad").glob("failed_*.h5"))
+
+
+def test_probes_sample_the_flow_and_feed_spectra(tmp_path):
+    from pipeline.post.spectra import read_probes
+    scene = write_scene(tmp_path)
+    solve(scene, tmp_path / "run", progress=False)
+    t, xp, v = read_probes(tmp_path / "run")
+    assert xp.shape == (2, 2) and v.shape == (len(t), 2, 2) and np.all(np.diff(t) > 0)
+    # t = 0: Taylor-Green velocity at the probe (0.25, 0.5): u = -cos(pi/2) sin(pi) = 0, v = sin(pi/2) cos(pi) = -1
+    assert v[0, 0] == pytest.approx([0.0, -1.0], abs=0.05)
