@@ -63,31 +63,48 @@ def make_renormalised_density_gradient(dw):
                 out[i, k] = 0.0
             if kind[i] != 0:
                 continue
-            M = np.zeros((dim, dim))
-            g = np.zeros(dim)
-            d = np.zeros(dim)
+            # M = sum V (r_b - r_a) (x) grad_a W (symmetric), g = sum V (rho_b - rho_a) grad_a W
+            m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+            g0 = g1 = g2 = 0.0
             for jj in range(count[i]):
                 j = nbr[i, jj]
                 if kind[j] > 2:
                     continue
-                r2 = 0.0
-                for k in range(dim):
-                    d[k] = min_image(x[i, k] - x[j, k], k, length, periodic)
-                    r2 += d[k] * d[k]
-                r = math.sqrt(r2)
-                gw = dw(r, h, norm) / r * vol[j]  # grad_a W_ab = d * gw
-                for k in range(dim):
-                    g[k] += (rho[j] - rho[i]) * gw * d[k]
-                    for l in range(dim):
-                        M[k, l] -= d[k] * gw * d[l]  # (r_b - r_a)_k (grad_a W)_l
-            det = np.linalg.det(M)
-            if abs(det) < 1e-6:
-                continue
-            L = np.linalg.inv(M)
-            for k in range(dim):
-                s = 0.0
-                for l in range(dim):
-                    s += L[k, l] * g[l]  # grad rho = L^T g in this index order (M symmetric)
-                out[i, k] = s
+                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
+                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
+                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                gw = dw(r, h, norm) / r * vol[j]  # grad_a W_ab V_b = d * gw
+                dr = (rho[j] - rho[i]) * gw
+                g0 += dr * d0
+                g1 += dr * d1
+                g2 += dr * d2
+                m00 -= d0 * d0 * gw
+                m01 -= d0 * d1 * gw
+                m02 -= d0 * d2 * gw
+                m11 -= d1 * d1 * gw
+                m12 -= d1 * d2 * gw
+                m22 -= d2 * d2 * gw
+            if dim == 2:
+                det = m00 * m11 - m01 * m01
+                if abs(det) < 1e-6:
+                    continue
+                out[i, 0] = (m11 * g0 - m01 * g1) / det
+                out[i, 1] = (m00 * g1 - m01 * g0) / det
+            elif dim == 3:
+                c00 = m11 * m22 - m12 * m12
+                c01 = m02 * m12 - m01 * m22
+                c02 = m01 * m12 - m02 * m11
+                det = m00 * c00 + m01 * c01 + m02 * c02
+                if abs(det) < 1e-6:
+                    continue
+                c11 = m00 * m22 - m02 * m02
+                c12 = m01 * m02 - m00 * m12
+                c22 = m00 * m11 - m01 * m01
+                out[i, 0] = (c00 * g0 + c01 * g1 + c02 * g2) / det
+                out[i, 1] = (c01 * g0 + c11 * g1 + c12 * g2) / det
+                out[i, 2] = (c02 * g0 + c12 * g1 + c22 * g2) / det
+            elif m00 > 1e-6:
+                out[i, 0] = g0 / m00
 
     return density_gradient

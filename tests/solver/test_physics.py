@@ -113,3 +113,25 @@ def test_viscous_term_reproduces_laplacian_of_shear_flow():
     inner = np.all((x > 0.3) & (x < 0.7), axis=1)
     ax = ps.extra["a"][inner, 0]
     assert np.allclose(ax, 0.1 * 2.0 / ps.rho[inner], rtol=0.02)
+
+
+def test_renormalised_density_gradient_exact_for_linear_fields(rng):
+    """Antuono 2010's <grad rho>^L is exact for a linear field, also at a free surface
+    and next to walls (the hydrostatic tank, perturbed)."""
+    from pipeline.scene import load_scene
+    from pipeline.solve import initial_particles, solver_config
+    from pipeline.validation import scene_path
+    sc = load_scene(scene_path("hydrostatic"), {"dx": 0.1})
+    cfg = solver_config(sc)
+    ps = initial_particles(sc)
+    fl = ps.kind == 0
+    ps.x[fl] += 0.1 * sc.dx * rng.uniform(-1, 1, (int(fl.sum()), 2))
+    sch = Scheme(cfg)
+    nl = sch.neighbours(ps)
+    G = np.array([3.0, -6.0])
+    ps.rho[:] = 1000.0 + ps.x @ G
+    ps.vol[:] = sc.dx**2
+    out = np.zeros((ps.n, 2))
+    sch.density_gradient(ps.x, ps.rho, ps.vol, ps.kind, nl.nbr, nl.count, cfg.h, sch.norm,
+                         cfg.box.length, cfg.box.periodic, out)
+    assert np.abs(out[fl] - G).max() < 1e-9
