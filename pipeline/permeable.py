@@ -43,16 +43,16 @@ def inlet_velocity(b: Permeable, x: np.ndarray, dim: int) -> np.ndarray:
         eta = (x[:, j] - lo) / (hi - lo)
         u += np.outer(profiles.channel_profile(eta, vel.profile, vel.U), n)
         return u
-    centre = np.asarray(vel.centre if vel.centre is not None else [0.0] * 3, float)
+    centre = np.asarray(b.centre if b.centre is not None else [0.0] * 3, float)
     rel = x - centre
     rel -= np.outer(rel @ n, n)
     r = np.linalg.norm(rel, axis=1)
-    uz = profiles.axial_profile(r, vel.r_in, vel.r_out, vel.profile, vel.U)
+    uz = profiles.axial_profile(r, b.r_in, b.r_out, vel.profile, vel.U)
     u += np.outer(uz, n)
     if vel.swirl != 0.0:
-        delta = vel.boundary_layer or 0.1 * (vel.r_out - vel.r_in)
-        C = profiles.swirl_scale(vel.swirl, vel.r_in, vel.r_out, delta, vel.profile, vel.U)
-        ut = C * profiles.swirl_shape(r, vel.r_in, vel.r_out, delta)
+        delta = vel.boundary_layer or 0.1 * (b.r_out - b.r_in)
+        C = profiles.swirl_scale(vel.swirl, b.r_in, b.r_out, delta, vel.profile, vel.U)
+        ut = C * profiles.swirl_shape(r, b.r_in, b.r_out, delta)
         e_r = rel / np.maximum(r, 1e-300)[:, None]
         e_t = np.cross(n, e_r)
         u += ut[:, None] * e_t
@@ -65,12 +65,12 @@ def _in_face(b: Permeable, x: np.ndarray, dim: int) -> np.ndarray:
     for j in range(dim):
         if j != k:
             ok &= (x[:, j] > b.region.lo[j]) & (x[:, j] < b.region.hi[j])
-    if dim == 3 and b.velocity is not None and b.velocity.r_out is not None:
+    if dim == 3 and b.r_out is not None:
         n = np.asarray(b.normal, float)
-        rel = x - np.asarray(b.velocity.centre or [0.0] * 3, float)
+        rel = x - np.asarray(b.centre or [0.0] * 3, float)
         rel -= np.outer(rel @ n, n)
         r = np.linalg.norm(rel, axis=1)
-        ok &= (r >= b.velocity.r_in) & (r <= b.velocity.r_out)
+        ok &= (r >= b.r_in) & (r <= b.r_out)
     return ok
 
 
