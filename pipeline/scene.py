@@ -313,7 +313,6 @@ class Scene(Strict):
             where = f"boundaries patch {b.name!r}"
             if k >= d or len(b.normal) != d:
                 raise ValueError(f"{where}: axis/normal do not fit dim = {d}")
-            want = [0.0] * d
             if abs(abs(b.normal[k]) - 1.0) > 1e-12 or any(abs(b.normal[j]) > 1e-12 for j in range(d) if j != k):
                 raise ValueError(f"{where}: normal {b.normal} must be the unit vector +-e_{b.axis} "
                                  "(planes are axis-aligned)")

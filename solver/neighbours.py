@@ -47,6 +47,15 @@ def min_image(d, k, length, periodic):
     return d
 
 
+@nb.njit(cache=True, inline="always")
+def separation(x, i, j, dim, length, periodic):
+    """x_i - x_j as three components (zeros beyond dim), periodic images folded."""
+    d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
+    d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
+    d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+    return d0, d1, d2
+
+
 @nb.njit(cache=True)
 def _cell_index(x, lo, inv_cs, ncell, periodic, length):
     n, dim = x.shape

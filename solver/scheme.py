@@ -22,7 +22,7 @@ import numpy as np
 
 from .config import SolverConfig
 from .kernels import get_kernel
-from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, min_image
+from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, separation
 from .particles import Kind, ParticleSet
 from .terms.density import (continuity_pair, delta_diffusion_pair, make_renormalised_density_gradient,
                              make_summation_density)
@@ -84,9 +84,7 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
             vi2 = v[i, 2] if dim > 2 else 0.0
             for jj in range(count[i]):
                 j = nbr[i, jj]
-                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
-                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
-                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 r = math.sqrt(r2)
                 gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw

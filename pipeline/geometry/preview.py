@@ -3,7 +3,7 @@ phase and patch group, or of a patch-tagged surface mesh coloured by patch."""
 
 from __future__ import annotations
 
-from pathlib import Path
+
 
 import numpy as np
 

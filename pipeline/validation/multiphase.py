@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 
 from solver.io import list_snapshots, read_snapshot
 

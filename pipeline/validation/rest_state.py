@@ -29,13 +29,12 @@ def overrides(resolution: int) -> dict:
 def history(rundir):
     rows = []
     x0 = None
-    ids0 = None
     for snap in list_snapshots(rundir):
         ps, at = read_snapshot(snap)
         order = np.argsort(ps.id)
         x = ps.x[order]
         if x0 is None:
-            x0, ids0 = x, ps.id[order]
+            x0 = x
         rows.append(dict(step=int(at["step"]), t=float(at["time"]),
                          vmax=float(np.abs(ps.v).max()), xmax=float(np.abs(x - x0).max()),
                          rho_spread=float(ps.rho.max() - ps.rho.min())))

@@ -3,9 +3,8 @@
 import math
 
 import numba as nb
-import numpy as np
 
-from ..neighbours import min_image
+from ..neighbours import min_image, separation
 
 
 def make_summation_density(w):
@@ -70,9 +69,7 @@ def make_renormalised_density_gradient(dw):
                 j = nbr[i, jj]
                 if kind[j] > 2:
                     continue
-                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
-                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
-                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
                 gw = dw(r, h, norm) / r * vol[j]  # grad_a W_ab V_b = d * gw
                 dr = (rho[j] - rho[i]) * gw

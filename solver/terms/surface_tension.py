@@ -47,7 +47,7 @@ import math
 
 import numba as nb
 
-from ..neighbours import min_image
+from ..neighbours import separation
 
 
 def make_colour_gradient(dw):
@@ -71,9 +71,7 @@ def make_colour_gradient(dw):
                 j = nbr[i, jj]
                 if kind[j] != 0 or phase[j] == pi:
                     continue
-                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
-                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
-                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
                 gw = dw(r, h, norm) / r
                 t = (va2 + vol[j] * vol[j]) / vol[i] * gw
@@ -133,9 +131,7 @@ def make_curvature(dw):
                 gj = 1.0 / math.sqrt(gj)
                 if phase[j] != phase[i]:
                     gj = -gj  # b's normal points into a's phase
-                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
-                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
-                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 gw = dw(math.sqrt(r2), h, norm) / math.sqrt(r2)
                 m0 = n0 - gradc[j, 0] * gj

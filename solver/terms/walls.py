@@ -16,7 +16,7 @@ import math
 
 import numba as nb
 
-from ..neighbours import min_image
+from ..neighbours import separation
 
 
 @nb.njit(cache=True, inline="always")
@@ -51,9 +51,7 @@ def make_wall_state(w):
                 j = nbr[i, jj]
                 if kind[j] != 0:
                     continue
-                d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
-                d1 = min_image(x[i, 1] - x[j, 1], 1, length, periodic) if dim > 1 else 0.0
-                d2 = min_image(x[i, 2] - x[j, 2], 2, length, periodic) if dim > 2 else 0.0
+                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 wij = w(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), h, norm)
                 gr = g[0] * d0
                 if dim > 1:

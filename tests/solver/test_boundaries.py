@@ -1,6 +1,5 @@
 """Inlet profiles (eq 12 swirl), permeable patches, and their bad-input refusals."""
 
-import copy
 
 import numpy as np
 import pytest

@@ -1,11 +1,9 @@
 """Data layout on disk, atomic writes, and restart identity (incl. SIGKILL mid-run)."""
 
-import os
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import h5py
 import numpy as np
