@@ -69,7 +69,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--cases", nargs="+", default=DEFAULT_CASES)
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--airblast", default=shutil.which("airblast") or "airblast")
+    beside = Path(sys.executable).parent / "airblast"  # the console script of this environment
+    p.add_argument("--airblast", default=str(beside) if beside.exists() else (shutil.which("airblast") or "airblast"))
     p.add_argument("--workdir", default="/tmp/airblast_speed_vs_error")
     p.add_argument("--replot", default=None, help="redo the plots from a saved JSON")
     p.add_argument("--reuse", action="store_true", help="use WORKDIR/<case>/ convergence runs already there")
