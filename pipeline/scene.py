@@ -116,6 +116,8 @@ class Physics(Strict):
         "= the density-weighted (blended) inter-particle pressure of Hu & Adams 2006, eq 5a = "
         "the paper's single-phase form everywhere")
     gravity: list[Acceleration] | None = Field(None, description="body acceleration vector [m/s^2], null = off")
+    gravity_ramp: Time | None = Field(None, gt=0, description="switch gravity on smoothly over this time "
+                                      "(Adami 2012 / PySPH hydrostatic tank) [s]; null: at once")
     shifting: Shifting = Field(default_factory=Shifting)
 
 

@@ -29,6 +29,7 @@ def solver_config(scene: Scene) -> SolverConfig:
         t_end=t.t_end, output_interval=t.output_interval, kernel=scene.kernel,
         viscosity=scene.physics.viscosity, viscosity_model=scene.physics.viscosity_model, density=scene.physics.density, delta=scene.physics.delta,
         gravity=None if scene.physics.gravity is None else tuple(scene.physics.gravity),
+        gravity_ramp=scene.physics.gravity_ramp,
         surface_tension=scene.physics.surface_tension,
         interface_pressure=scene.physics.interface_pressure,
         shifting=ShiftingParams(sh.A, sh.n, sh.max_displacement, sh.velocity_correction) if sh.enabled else None,

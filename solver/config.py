@@ -89,6 +89,7 @@ class SolverConfig:
     density: str = "summation"  # eq 3 (paper) | "continuity" (delta-SPH)
     delta: float = 0.1  # delta-SPH diffusion coefficient (continuity density only)
     gravity: tuple[float, ...] | None = None
+    gravity_ramp: float | None = None  # s over which gravity is switched on smoothly
     surface_tension: bool = False
     #: pressure force between particles of different phases: "hu_adams" (the blended,
     #: density-weighted pressure of Hu & Adams 2006, solver.terms.interface) or "eq5a"

@@ -153,6 +153,7 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
         if scene_yaml is not None:
             write_text_atomic(rundir / "scene.yaml", f"# airblast {__version__}\n" + scene_yaml)
         _sort(ps, scheme)
+        scheme.time = 0.0
         ev = integ.start(ps)
         dt, _ = scheme.dt(ev)
         state = {"time": 0.0, "step": 0, "dt": dt, "dt0": time_step(ev.dt_limits)[0], "out_index": 1}
@@ -179,6 +180,7 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             if state["step"] % cfg.sort_every == 0:
                 _sort(ps, scheme)
             ts = _time.perf_counter()
+            scheme.time = state["time"] + dt  # the evaluation is at the end of the step
             ev = integ.step(ps, dt)
             if nsteps == 0:
                 first_step_s = _time.perf_counter() - ts

@@ -215,6 +215,7 @@ class Scheme:
         # axis no mean pressure gradient exists (a body-force driven channel), so that
         # component is balanced by wall shear, not pressure
         self.g_wall = np.where(cfg.box.periodic, 0.0, self.g)
+        self.time = 0.0  # set by the run loop: the gravity ramp depends on it
         self.w_dx = float(kern.w(cfg.dx, cfg.h, self.norm))
         sh = cfg.shifting
         self.shift_A = sh.A if sh else 0.0
@@ -232,10 +233,19 @@ class Scheme:
         self.capacity = max(self.capacity, nl.nbr.shape[1])
         return nl
 
+    def gravity_factor(self) -> float:
+        """Gravity switched on smoothly over ``gravity_ramp`` seconds (Adami et al. 2012
+        sec. 6, as in PySPH's hydrostatic_tank): f = [sin((t/t_d - 1/2) pi) + 1] / 2."""
+        td = self.cfg.gravity_ramp
+        if td is None or self.time >= td:
+            return 1.0
+        return 0.5 * (math.sin((self.time / td - 0.5) * math.pi) + 1.0)
+
     def evaluate(self, ps: ParticleSet, v_eval: np.ndarray) -> Evaluation:
         """Density, pressure and accelerations (``ps.extra['a']``) at the current
         positions, with velocities ``v_eval`` in the viscous term."""
         cfg, ph = self.cfg, self.cfg.phases
+        gf = self.gravity_factor()
         nl = self.neighbours(ps)
         box = cfg.box
         if self.continuity:  # rho is integrated in time (see integrator); V = m / rho
@@ -249,7 +259,7 @@ class Scheme:
         if walls.any():
             v_visc = np.empty_like(v_eval)
             self.wall_state(ps.x, v_eval, ps.rho, ps.p, ps.m, ps.vol, ps.kind, ps.phase, nl.nbr,
-                            nl.count, cfg.h, self.norm, box.length, box.periodic, self.g_wall, ph.rho0,
+                            nl.count, cfg.h, self.norm, box.length, box.periodic, self.g_wall * gf, ph.rho0,
                             ph.c, ph.gamma, ph.p_back, v_visc)
             if self.slip.any():
                 group = ps.extra["group"]
@@ -273,7 +283,7 @@ class Scheme:
                                   box.length, box.periodic, grad_rho)
         self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
                         nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
-                        self.eta2, self.g, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
+                        self.eta2, self.g * gf, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
                         v_visc, noslip, fst, grad_rho, acc, gradc, gradv, drho)
         limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
                             ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)

@@ -3,7 +3,9 @@
 # rho0 = 1000, c0 = 10 sqrt(g H) = 9.4868, linear EOS (gamma = 1),
 # nu = sqrt(g H) Ly / 100 = 0.0094868. Walls: Adami 2012 (solver.terms.walls).
 # Free surface: continuity density with the delta-SPH term (summation density
-# under-counts at a free surface). Started from the hydrostatic pressure (no ramp).
+# under-counts at a free surface). Started at rest and uniform density, with gravity
+# switched on over the first 10 % of the run (the ramp of Adami 2012 / PySPH); the
+# velocity criterion applies after the ramp.
 # 100,000 steps of the eq 9 convective step (dt_fixed = C1 h / c0 at --resolution 40).
 # `--resolution N` = particles across the 2 m tank width (N = 40: dx = 0.05).
 name: hydrostatic
@@ -17,6 +19,7 @@ physics:
   viscosity: true
   density: continuity
   gravity: [0.0, -1.0]
+  gravity_ramp: 26.35231         # 10 % of t_end
 time:
   t_end: 263.5231              # 100,000 x dt_fixed
   output_interval: 26.35231
@@ -25,4 +28,5 @@ initial:
   fill: box
   fluid_box: {lo: [0.0, 0.0], hi: [2.0, 0.9]}
   walls: [{side: y-}, {side: x-}, {side: x+}]
+  velocity: {profile: zero, pressure: false}
 output: {checkpoint_every: 10000}

@@ -25,7 +25,8 @@ def overrides(resolution: int) -> dict:
     dx = 2.0 / resolution
     c0 = 10 * math.sqrt(0.9)
     dt = 0.5 * dx / c0
-    return {"dx": dx, "time": {"t_end": 100_000 * dt, "output_interval": 10_000 * dt, "dt_fixed": dt}}
+    return {"dx": dx, "time": {"t_end": 100_000 * dt, "output_interval": 10_000 * dt, "dt_fixed": dt},
+            "physics": {"gravity_ramp": 10_000 * dt}}
 
 
 def _state(snap, scene):
@@ -45,7 +46,7 @@ def evaluate(rundir, scene) -> dict:
         ps, fl, t, step = _state(s, scene)
         u = float(np.sqrt((ps.v[fl] ** 2).sum(1)).max())
         umax_all = max(umax_all, u)
-        if t >= 0.1 * t_end:  # after the start-up (the first 10 % of the run)
+        if t >= (scene.physics.gravity_ramp or 0.1 * t_end):  # after the ramp / start-up
             umax = max(umax, u)
         x = ps.x[fl]
         pen += int(((x[:, 0] < 0) | (x[:, 0] > 2.0) | (x[:, 1] < 0)).sum())

@@ -26,7 +26,8 @@ def test_hydrostatic_short(tmp_path):
     dx, c0 = 0.1, 10 * math.sqrt(0.9)
     dt = 0.5 * dx / c0
     r = run_case("hydrostatic", tmp_path, resolution=20, progress=False,
-                 extra_overrides={"time": {"t_end": 600 * dt, "output_interval": 200 * dt, "dt_fixed": dt}})
+                 extra_overrides={"time": {"t_end": 600 * dt, "output_interval": 200 * dt, "dt_fixed": dt},
+                                  "physics": {"gravity_ramp": 200 * dt}})
     assert r["metrics"]["pressure_error"] < 0.02
     assert r["metrics"]["penetrations"] == 0
 

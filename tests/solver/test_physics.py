@@ -135,3 +135,13 @@ def test_renormalised_density_gradient_exact_for_linear_fields(rng):
     sch.density_gradient(ps.x, ps.rho, ps.vol, ps.kind, nl.nbr, nl.count, cfg.h, sch.norm,
                          cfg.box.length, cfg.box.periodic, out)
     assert np.abs(out[fl] - G).max() < 1e-9
+
+
+def test_gravity_ramp_is_smooth_from_zero_to_one():
+    ps, cfg = _random_periodic(np.random.default_rng(1), gravity=(0.0, -9.81), gravity_ramp=2.0)
+    sch = Scheme(cfg)
+    vals = []
+    for t in (0.0, 1.0, 2.0, 5.0):
+        sch.time = t
+        vals.append(sch.gravity_factor())
+    assert vals == pytest.approx([0.0, 0.5, 1.0, 1.0])
