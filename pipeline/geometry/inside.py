@@ -250,6 +250,33 @@ def closest(grid: TriGrid, pts: np.ndarray, dmax: float):
     return d, t, c
 
 
+@nb.njit(cache=True, inline="always")
+def _ray_crossing(tri, t, px, py, pz):
+    """Signed crossing of triangle t by the +z ray from (px, py, pz): -1 or +1 by the
+    triangle's xy orientation where the ray passes through it above the point, else 0."""
+    ax, ay = tri[t, 0, 0], tri[t, 0, 1]
+    bx, by = tri[t, 1, 0], tri[t, 1, 1]
+    cx, cy = tri[t, 2, 0], tri[t, 2, 1]
+    if px < min(ax, bx, cx) or px > max(ax, bx, cx) or py < min(ay, by, cy) or py > max(ay, by, cy):
+        return 0
+    area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if area == 0.0:
+        return 0
+    w0 = (bx - px) * (cy - py) - (by - py) * (cx - px)
+    w1 = (cx - px) * (ay - py) - (cy - py) * (ax - px)
+    w2 = (ax - px) * (by - py) - (ay - py) * (bx - px)
+    if area > 0:
+        ok = w0 >= 0 and w1 >= 0 and w2 >= 0
+    else:
+        ok = w0 <= 0 and w1 <= 0 and w2 <= 0
+    if not ok:
+        return 0
+    z = (w0 * tri[t, 0, 2] + w1 * tri[t, 1, 2] + w2 * tri[t, 2, 2]) / area
+    if z > pz:
+        return -1 if area > 0 else 1
+    return 0
+
+
 @nb.njit(cache=True, parallel=True)
 def _winding_points(tri, pts, out):
     """Brute-force +z ray winding number (for modest point counts)."""
@@ -257,26 +284,7 @@ def _winding_points(tri, pts, out):
         px, py, pz = pts[q, 0] + 1.234567e-13, pts[q, 1] + 2.718281e-13, pts[q, 2]
         w = 0
         for t in range(tri.shape[0]):
-            ax, ay = tri[t, 0, 0], tri[t, 0, 1]
-            bx, by = tri[t, 1, 0], tri[t, 1, 1]
-            cx, cy = tri[t, 2, 0], tri[t, 2, 1]
-            if px < min(ax, bx, cx) or px > max(ax, bx, cx) or py < min(ay, by, cy) or py > max(ay, by, cy):
-                continue
-            area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-            if area == 0.0:
-                continue
-            w0 = (bx - px) * (cy - py) - (by - py) * (cx - px)
-            w1 = (cx - px) * (ay - py) - (cy - py) * (ax - px)
-            w2 = (ax - px) * (by - py) - (ay - py) * (bx - px)
-            if area > 0:
-                ok = w0 >= 0 and w1 >= 0 and w2 >= 0
-            else:
-                ok = w0 <= 0 and w1 <= 0 and w2 <= 0
-            if not ok:
-                continue
-            z = (w0 * tri[t, 0, 2] + w1 * tri[t, 1, 2] + w2 * tri[t, 2, 2]) / area
-            if z > pz:
-                w += -1 if area > 0 else 1
+            w += _ray_crossing(tri, t, px, py, pz)
         out[q] = w
 
 
@@ -362,25 +370,7 @@ def _winding_binned(tri, lo, cell, n0, n1, start, items, pts, out):
         if 0 <= a < n0 and 0 <= b < n1:
             cid = a * n1 + b
             for s in range(start[cid], start[cid + 1]):
-                t = items[s]
-                ax, ay = tri[t, 0, 0], tri[t, 0, 1]
-                bx, by = tri[t, 1, 0], tri[t, 1, 1]
-                cx, cy = tri[t, 2, 0], tri[t, 2, 1]
-                area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-                if area == 0.0:
-                    continue
-                w0 = (bx - px) * (cy - py) - (by - py) * (cx - px)
-                w1 = (cx - px) * (ay - py) - (cy - py) * (ax - px)
-                w2 = (ax - px) * (by - py) - (ay - py) * (bx - px)
-                if area > 0:
-                    ok = w0 >= 0 and w1 >= 0 and w2 >= 0
-                else:
-                    ok = w0 <= 0 and w1 <= 0 and w2 <= 0
-                if not ok:
-                    continue
-                z = (w0 * tri[t, 0, 2] + w1 * tri[t, 1, 2] + w2 * tri[t, 2, 2]) / area
-                if z > pz:
-                    w += -1 if area > 0 else 1
+                w += _ray_crossing(tri, items[s], px, py, pz)
         out[q] = w
 
 
