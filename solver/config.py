@@ -72,6 +72,12 @@ class PermeablePatch:
     region_hi: tuple[float, ...]
     pressure: float = 0.0  # outlet pressure [Pa]
     damping_time: float = 1e-3  # time average of the characteristic references [s]
+    #: 3D circular/annular face: centre on its axis, inner and outer radius [m]; patches
+    #: sharing a plane (the nozzle's concentric inlets) are told apart by radius
+    centre: tuple[float, ...] | None = None
+    r_in: float = 0.0
+    r_out: float | None = None
+    ramp: float | None = None  # inlet velocity switched on over this time [s] (solver.ramps)
 
 
 @dataclass(frozen=True)
@@ -91,8 +97,9 @@ class SolverConfig:
     gravity: tuple[float, ...] | None = None
     gravity_ramp: float | None = None  # s over which gravity is switched on smoothly
     surface_tension: bool = False
-    #: pressure force between particles of different phases: "hu_adams" (the blended,
-    #: density-weighted pressure of Hu & Adams 2006, solver.terms.interface) or "eq5a"
+    #: pressure force between particles of different phases (solver.terms.interface):
+    #: "hu_adams" (number-density form of Hu & Adams 2006), "density_weighted" (the
+    #: blended p~_ab of Adami, Hu & Adams 2010) or "eq5a"
     interface_pressure: str = "hu_adams"
     shifting: ShiftingParams | None = None
     C: tuple[float, float, float, float] = (0.5, 0.25, 0.25, 0.5)  # eq 9

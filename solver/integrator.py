@@ -87,6 +87,7 @@ class PredictorCorrector:
         cfg = self.scheme.cfg
         fluid = ps.kind == 0
         umax = float(np.sqrt((ps.v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
+        umax = self.scheme.comm.allreduce(umax, "max")  # Ma of the whole flow, all ranks
         ma = umax / float(cfg.phases.c.max())
         coeff = cfg.C[0] * ma * self.scheme.radius**2
         cap = cfg.shifting.max_displacement * cfg.dx

@@ -137,12 +137,14 @@ def cell_order(x: np.ndarray, box: Box, radius: float) -> np.ndarray:
 
 
 @nb.njit(cache=True, parallel=True)
-def _fill_list(x, order, start, coord, ncell, periodic, length, radius, passive, nbr, count):
+def _fill_list(x, order, start, coord, ncell, periodic, length, radius, passive, n_rows, nbr, count):
     n, dim = x.shape
     cap = nbr.shape[1]
     r2max = radius * radius
     noff = 3 ** dim
-    for i in nb.prange(n):
+    for i in range(n_rows, n):
+        count[i] = 0
+    for i in nb.prange(n_rows):
         cnt = 0
         for off in range(noff):
             o = off
@@ -194,12 +196,15 @@ def estimate_capacity(dim: int, radius: float, dx: float) -> int:
 
 
 def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
-                         passive: np.ndarray | None = None) -> NeighbourList:
+                         passive: np.ndarray | None = None, n_rows: int | None = None) -> NeighbourList:
     """Cell-list neighbour search, O(N); grows the capacity on overflow.
 
     ``passive`` (bool per particle) marks particles that have neighbours but are
     nobody's neighbour: the markers of permeable boundaries, which sense the flow
-    without entering any sum."""
+    without entering any sum. Only the first ``n_rows`` particles (default all) get
+    neighbours; the others are neighbours only (an MPI rank's halo particles, whose
+    own sums their owner computes: solver.parallel.halo)."""
+    n_rows = len(x) if n_rows is None else n_rows
     if passive is None:
         passive = np.zeros(len(x), np.bool_)
     grid = CellGrid.fit(x, box, radius)
@@ -209,7 +214,7 @@ def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
         nbr = np.empty((len(x), capacity), np.int32)
         count = np.empty(len(x), np.int32)
         _fill_list(x, order, start, coord, grid.ncell, grid.periodic, grid.length, radius, passive,
-                   nbr, count)
+                   n_rows, nbr, count)
         most = int(count.max()) if len(count) else 0
         if most <= capacity:
             return NeighbourList(nbr, count)

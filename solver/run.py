@@ -19,9 +19,10 @@ import numpy as np
 from . import __version__
 from .config import SolverConfig
 from .integrator import PredictorCorrector
-from .io import (latest_checkpoint, read_checkpoint, snapshot_path, write_checkpoint,
-                 write_snapshot, write_text_atomic, write_xdmf)
+from .io import latest_checkpoint, read_checkpoint, snapshot_path, write_text_atomic, write_xdmf
 from .neighbours import cell_order
+from .parallel.comm import SerialComm
+from .parallel.domain import Domain, fluid_summary
 from .particles import Kind, ParticleSet
 from .scheme import Scheme
 from .timestep import time_step
@@ -49,6 +50,10 @@ class RunStats:
     first_step_s: float  # includes JIT compilation when the cache is cold
     particle_steps: int
     pair_evaluations: int
+    ranks: int = 1
+    halo_s: float = 0.0  # wall time in halo exchanges (rank 0; 0 in serial)
+    migrate_s: float = 0.0  # wall time in migration and rebalancing (rank 0)
+    ghosts_per_step: float = 0.0  # halo particles per evaluation (rank 0)
 
     @property
     def particle_steps_per_s(self) -> float:
@@ -62,8 +67,10 @@ class RunStats:
 class Progress:
     """A status line: on a TTY redrawn in place, otherwise a line every few seconds."""
 
-    def __init__(self, t_end: float, enabled: bool = True, stream=sys.stderr, every_s: float | None = None):
+    def __init__(self, t_end: float, enabled: bool = True, stream=sys.stderr, every_s: float | None = None,
+                 domain: Domain | None = None):
         self.t_end, self.enabled, self.stream = t_end, enabled, stream
+        self.domain = domain
         self.tty = stream.isatty()
         self.every = every_s if every_s is not None else (0.5 if self.tty else 5.0)
         self.t0 = _time.perf_counter()
@@ -73,19 +80,23 @@ class Progress:
         if not self.enabled:
             return
         now = _time.perf_counter()
-        if not force and now - self.last < self.every:
+        due = force or now - self.last >= self.every
+        dom = self.domain
+        if dom is not None and dom.parallel:  # rank 0's clock decides; all ranks reduce
+            due = dom.comm.bcast(due)
+        if not due:
             return
         self.last = now
         el = now - self.t0
         rate = psteps / el if el > 0 else 0.0
         frac = min(1.0, t / self.t_end)
         eta = el * (1 - frac) / frac if frac > 0 else float("nan")
-        fl = ps.kind == Kind.FLUID
-        vmax = float(np.sqrt((ps.v[fl] ** 2).sum(1).max())) if fl.any() else 0.0
-        rmin, rmax = (float(ps.rho[fl].min()), float(ps.rho[fl].max())) if fl.any() else (0.0, 0.0)
+        vmax, rmin, rmax, mass = fluid_summary(ps, SerialComm() if dom is None else dom.comm)
+        if dom is not None and not dom.is_root:
+            return
         msg = (f"step {step:8d}  t {t:.4e}/{self.t_end:.4e} ({100 * frac:5.1f}%)  dt {dt:.3e}  "
                f"{rate:.3e} particle-steps/s  ETA {eta:7.1f}s  max|v| {vmax:.3e}  "
-               f"rho [{rmin:.5g}, {rmax:.5g}]  mass {ps.total_mass():.6e}")
+               f"rho [{rmin:.5g}, {rmax:.5g}]  mass {mass:.6e}")
         if self.tty:
             self.stream.write("\r" + msg[: 200])
         else:
@@ -124,50 +135,58 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
     """Run from ``ps`` (or from the latest checkpoint with ``restart``) to ``cfg.t_end``.
 
     ``max_steps`` stops early (for tests and smoke runs) after writing a checkpoint.
+    Under ``mpiexec -n N`` (N > 1) the particles are decomposed over the ranks
+    (solver.parallel); every rank calls this with the same arguments.
     """
     rundir = Path(rundir)
-    scheme = Scheme(cfg)
+    dom = Domain(cfg)
+    scheme = dom.make_scheme()
     integ = PredictorCorrector(scheme)
     ckpt_dir = rundir / "checkpoints"
     eps = 1e-12 * cfg.t_end
     probes = None
     if cfg.probes:
         from .probes import Probes
-        probes = Probes(cfg.probes, scheme.radius, scheme.kernel.w, cfg.h, scheme.norm)
+        probes = Probes(cfg.probes, scheme.radius, scheme.kernel.w, cfg.h, scheme.norm, comm=dom.comm)
     if restart:
         ck = latest_checkpoint(rundir)
         if ck is None:
             raise FileNotFoundError(f"{rundir}: --restart given but there is no checkpoint in {ckpt_dir}")
         ps, state = read_checkpoint(ck)
+        ps = dom.distribute(ps, scheme)
         if probes is not None:
             probes.resume(rundir, state["time"])
     else:
         if ps is None:
             raise ValueError("particles are required unless restarting")
-        for sub in ("snapshots", "checkpoints"):
-            if (rundir / sub).exists():
-                shutil.rmtree(rundir / sub)
-        (rundir / "snapshots").mkdir(parents=True, exist_ok=True)
-        for f in rundir.glob("failed_*.h5"):
-            f.unlink()
-        if scene_yaml is not None:
-            write_text_atomic(rundir / "scene.yaml", f"# airblast {__version__}\n" + scene_yaml)
+        if dom.is_root:
+            for sub in ("snapshots", "checkpoints"):
+                if (rundir / sub).exists():
+                    shutil.rmtree(rundir / sub)
+            (rundir / "snapshots").mkdir(parents=True, exist_ok=True)
+            for f in rundir.glob("failed_*.h5"):
+                f.unlink()
+            if scene_yaml is not None:
+                write_text_atomic(rundir / "scene.yaml", f"# airblast {__version__}\n" + scene_yaml)
+        dom.comm.barrier()
+        ps = dom.distribute(ps, scheme)
         _sort(ps, scheme)
         scheme.time = 0.0
         ev = integ.start(ps)
         dt, _ = scheme.dt(ev)
         state = {"time": 0.0, "step": 0, "dt": dt, "dt0": time_step(ev.dt_limits)[0], "out_index": 1}
-        write_snapshot(snapshot_path(rundir, 0), ps, time=0.0, step=0, dx=cfg.dx,
-                       extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
-        write_xdmf(rundir)
+        dom.write_snapshot(snapshot_path(rundir, 0), ps, time=0.0, step=0, dx=cfg.dx,
+                           extra_fields=cfg.output_fields, scene_yaml=scene_yaml)
+        if dom.is_root:
+            write_xdmf(rundir)
         if probes is not None:
             probes.sample(ps, 0.0)
             probes.write(rundir)
-        _checkpoint(rundir, ps, state, cfg)
+        _checkpoint(dom, rundir, ps, state, cfg)
 
     threads_before = numba.get_num_threads()
     numba.set_num_threads(threads_for(ps.n))
-    prog = Progress(cfg.t_end, enabled=progress)
+    prog = Progress(cfg.t_end, enabled=progress, domain=dom)
     wall0 = _time.perf_counter()
     first_step_s = 0.0
     nsteps = psteps = pairs = 0
@@ -177,6 +196,7 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
                 break
             t_out = min(state["out_index"] * cfg.output_interval, cfg.t_end)
             dt = min(state["dt"], t_out - state["time"])
+            dom.migrate(ps, rebalance=state["step"] % cfg.sort_every == 0)
             if state["step"] % cfg.sort_every == 0:
                 _sort(ps, scheme)
             ts = _time.perf_counter()
@@ -187,58 +207,65 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             state["step"] += 1
             state["time"] += dt
             nsteps += 1
-            psteps += ps.n
-            pairs += scheme.pairs_per_eval
+            n_all, pairs_all = dom.total(np.array([ps.n, scheme.pairs_per_eval], np.int64)).tolist()
+            psteps += n_all
+            pairs += pairs_all
             if integ.flux:
                 cum = state.setdefault("boundary_mass", {})
-                for name, dm in integ.flux.items():
+                for name, dm in dom.sum_values(integ.flux).items():
                     cum[name] = cum.get(name, 0.0) + dm
             dt_next, _ = scheme.dt(ev)
             dt_eq9, crit = time_step(ev.dt_limits)
-            bad = _health(ps, cfg.phases.rho0)
+            bad = dom.first_message(_health(ps, cfg.phases.rho0))
             if bad is None and dt_eq9 < cfg.dt_collapse * state["dt0"]:
                 bad = (f"time step of eq 9 collapsed to {dt_eq9:.3e} s (< {cfg.dt_collapse:g} x "
                        f"initial {state['dt0']:.3e} s), limited by {crit}")
             if bad is not None:
-                _fail(rundir, ps, state, cfg, bad)
+                _fail(dom, rundir, ps, state, cfg, bad)
             state["dt"] = dt_next
             if probes is not None and state["step"] % cfg.probe_every == 0:
                 probes.sample(ps, state["time"])
             if abs(state["time"] - t_out) <= eps:
                 state["time"] = t_out
-                write_snapshot(snapshot_path(rundir, state["step"]), ps, time=t_out, step=state["step"],
-                               dx=cfg.dx, extra_fields=cfg.output_fields, scene_yaml=scene_yaml,
-                               attrs={"boundary_mass": state.get("boundary_mass", {})})
-                write_xdmf(rundir)
+                dom.write_snapshot(snapshot_path(rundir, state["step"]), ps, time=t_out,
+                                   step=state["step"], dx=cfg.dx, extra_fields=cfg.output_fields,
+                                   scene_yaml=scene_yaml,
+                                   attrs={"boundary_mass": state.get("boundary_mass", {})})
+                if dom.is_root:
+                    write_xdmf(rundir)
                 state["out_index"] += 1
                 if probes is not None:
                     probes.write(rundir)
             if state["step"] % cfg.checkpoint_every == 0:
                 if probes is not None:
                     probes.write(rundir)
-                _checkpoint(rundir, ps, state, cfg)
+                _checkpoint(dom, rundir, ps, state, cfg)
             prog.update(state["step"], state["time"], dt, ps, psteps)
         if probes is not None:
             probes.write(rundir)
-        _checkpoint(rundir, ps, state, cfg)
+        _checkpoint(dom, rundir, ps, state, cfg)
     finally:
         prog.close()
         numba.set_num_threads(threads_before)
     wall = _time.perf_counter() - wall0
-    return RunStats(ps.n, nsteps, wall, first_step_s, psteps, pairs)
+    return RunStats(dom.total(ps.n), nsteps, wall, first_step_s, psteps, pairs, ranks=dom.size,
+                    halo_s=getattr(scheme, "halo_s", 0.0), migrate_s=dom.migrate_s,
+                    ghosts_per_step=getattr(scheme, "ghost_rows", 0) / max(getattr(scheme, "evaluations", 0), 1))
 
 
-def _checkpoint(rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig) -> None:
+def _checkpoint(dom: Domain, rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig) -> None:
     d = rundir / "checkpoints"
-    write_checkpoint(d / f"ckpt_{state['step']:08d}.h5", ps, state)
-    old = sorted(d.glob("ckpt_*.h5"))[: -cfg.keep_checkpoints]
-    for f in old:
-        f.unlink()
+    dom.write_checkpoint(d / f"ckpt_{state['step']:08d}.h5", ps, state)
+    if dom.is_root:
+        old = sorted(d.glob("ckpt_*.h5"))[: -cfg.keep_checkpoints]
+        for f in old:
+            f.unlink()
 
 
-def _fail(rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig, why: str) -> None:
+def _fail(dom: Domain, rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig, why: str) -> None:
     path = rundir / f"failed_{state['step']:08d}.h5"
-    write_snapshot(path, ps, time=state["time"], step=state["step"], dx=cfg.dx, extra_fields=("a",))
+    dom.write_snapshot(path, ps, time=state["time"], step=state["step"], dx=cfg.dx, extra_fields=("a",))
+    dom.comm.barrier()  # the file and the last checkpoint are complete before any rank reports
     last = latest_checkpoint(rundir)
     raise SolverDiverged(f"run diverged at step {state['step']} (t = {state['time']:.6e} s): {why}. "
                          f"Failing state written to {path}; last good checkpoint: {last}")

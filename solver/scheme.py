@@ -4,8 +4,8 @@
         -> [surface tension: colour gradient -> curvature -> CSF force, eq 5d]
         -> forces (eq 5) -> dt (eq 9)
 
-Between particles of different phases the pressure force is the blended one of
-Hu & Adams 2006 (:mod:`solver.terms.interface`) unless the config asks for eq 5a.
+Between particles of different phases the pressure force is one of the interface
+forms of :mod:`solver.terms.interface` (Hu & Adams 2006 by default) or eq 5a.
 
 The force pass is compiled per combination of switches: a term that is off is not
 in the compiled code (the flags are compile-time constants of the closure), so a
@@ -23,12 +23,14 @@ import numpy as np
 from .config import SolverConfig
 from .kernels import get_kernel
 from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, separation
+from .parallel.comm import SerialComm
 from .particles import Kind, ParticleSet
+from .ramps import ramp_factor
 from .terms.density import (continuity_pair, delta_diffusion_pair, make_renormalised_density_gradient,
                              make_summation_density)
 from .terms.eos import apply_eos
 from .terms.pressure import pressure_pair
-from .terms.interface import hu_adams_pressure_pair
+from .terms.interface import density_weighted_pressure_pair, number_density_pressure_pair
 from .terms.shifting import shifting_weight
 from .terms.surface_tension import csf_force, make_colour_gradient, make_curvature
 from .terms.walls import make_wall_state
@@ -42,13 +44,14 @@ NORMAL_EPS = 0.01
 
 
 def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shifting: bool,
-                    continuity: bool, surface_tension: bool = False, blend: bool = False):
+                    continuity: bool, surface_tension: bool = False, interface: str | None = None):
     """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v + f_st) / rho_a + g (eq 4);
     with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`; with the
     continuity density, d rho_a / dt including the delta-SPH diffusive term; with
     ``surface_tension``, the CSF force per volume ``fst`` (eq 5d, computed before);
-    with ``blend``, pairs of different phases use the Hu & Adams (2006) pressure."""
-    key = (kernel_name, viscosity, gravity, shifting, continuity, surface_tension, blend)
+    with ``interface`` ("hu_adams" | "density_weighted"), pairs of different phases use
+    that pressure form of :mod:`solver.terms.interface` instead of eq 5a."""
+    key = (kernel_name, viscosity, gravity, shifting, continuity, surface_tension, interface)
     if key in _PASS_CACHE:
         return _PASS_CACHE[key]
     kern = get_kernel(kernel_name)
@@ -56,7 +59,8 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
     VISC = viscosity is not None
     MORRIS = viscosity == "morris"
     GRAV, SHIFT, CONT = gravity, shifting, continuity
-    ST, BLEND = surface_tension, blend
+    ST = surface_tension
+    HU_ADAMS, WEIGHTED = interface == "hu_adams", interface == "density_weighted"
 
     @nb.njit(cache=True, parallel=True, fastmath=False)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
@@ -88,8 +92,10 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 r = math.sqrt(r2)
                 gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
-                if BLEND and phase[j] != phase[i]:
-                    s = hu_adams_pressure_pair(p[i], p[j], rho[i], rho[j], vol[i], vol[j])
+                if HU_ADAMS and phase[j] != phase[i]:
+                    s = number_density_pressure_pair(p[i], p[j], vol[i], vol[j])
+                elif WEIGHTED and phase[j] != phase[i]:
+                    s = density_weighted_pressure_pair(p[i], p[j], rho[i], rho[j], vol[i], vol[j])
                 else:
                     s = pressure_pair(p[i], p[j], vol[j])
                 if CONT or SHIFT:
@@ -195,16 +201,17 @@ class Scheme:
         self.wall_state = make_wall_state(kern.w)
         self.slip = np.asarray(cfg.wall_slip, dtype=np.bool_)
         self.continuity = cfg.density == "continuity"
-        if cfg.interface_pressure not in ("hu_adams", "eq5a"):
+        if cfg.interface_pressure not in ("hu_adams", "density_weighted", "eq5a"):
             raise ValueError(f"unknown interface_pressure {cfg.interface_pressure!r}; "
-                             "known: 'hu_adams', 'eq5a'")
+                             "known: 'hu_adams', 'density_weighted', 'eq5a'")
         multiphase = len(cfg.phases.names) > 1
         self.surface_tension = bool(cfg.surface_tension)
         self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity_model if cfg.viscosity else None,
                                           cfg.gravity is not None,
                                           cfg.shifting is not None, self.continuity,
                                           self.surface_tension,
-                                          multiphase and cfg.interface_pressure == "hu_adams")
+                                          cfg.interface_pressure
+                                          if multiphase and cfg.interface_pressure != "eq5a" else None)
         if self.surface_tension:
             self.colour_gradient = make_colour_gradient(kern.dw)
             self.curvature = make_curvature(kern.dw)
@@ -221,6 +228,8 @@ class Scheme:
         self.shift_A = sh.A if sh else 0.0
         self.shift_n = float(sh.n) if sh else 1.0
         self.pairs_per_eval = 0
+        #: reductions over ranks (solver.parallel.scheme.DistributedScheme sets MPI's)
+        self.comm = SerialComm()
         self.boundaries = None
         if cfg.permeable:
             from .boundaries.permeable import PermeableBoundaries
@@ -229,17 +238,14 @@ class Scheme:
 
     def neighbours(self, ps: ParticleSet) -> NeighbourList:
         nl = build_neighbour_list(ps.x, self.cfg.box, self.radius, self.capacity,
-                                  passive=ps.kind == Kind.MARKER)
+                                  passive=ps.kind == Kind.MARKER, n_rows=self.owned_rows(ps))
         self.capacity = max(self.capacity, nl.nbr.shape[1])
         return nl
 
     def gravity_factor(self) -> float:
         """Gravity switched on smoothly over ``gravity_ramp`` seconds (Adami et al. 2012
         sec. 6, as in PySPH's hydrostatic_tank): f = [sin((t/t_d - 1/2) pi) + 1] / 2."""
-        td = self.cfg.gravity_ramp
-        if td is None or self.time >= td:
-            return 1.0
-        return 0.5 * (math.sin((self.time / td - 0.5) * math.pi) + 1.0)
+        return ramp_factor(self.time, self.cfg.gravity_ramp)
 
     def evaluate(self, ps: ParticleSet, v_eval: np.ndarray) -> Evaluation:
         """Density, pressure and accelerations (``ps.extra['a']``) at the current
@@ -253,6 +259,7 @@ class Scheme:
         else:
             self.density_pass(ps.x, ps.m, nl.nbr, nl.count, cfg.h, self.norm, box.length,
                               box.periodic, ps.rho, ps.vol)
+            self.refresh_ghosts("density", (ps.rho, ps.vol))
         apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
         walls = ps.kind == Kind.WALL
         noslip = np.ones(ps.n, np.int8)
@@ -266,8 +273,12 @@ class Scheme:
                 noslip[walls] = ~self.slip[group[walls]]
         else:
             v_visc = v_eval
+        self.refresh_ghosts("walls", (ps.rho, ps.p, ps.vol, v_visc))
         if self.boundaries is not None:  # markers record, buffers take their state
-            self.boundaries.impose(ps, nl, v_eval, box)
+            self.boundaries.time = self.time
+            self.boundaries.impose(ps, nl, v_eval, box,
+                                   sync=lambda arrays: self.refresh_ghosts("markers", arrays))
+            self.refresh_ghosts("buffers", (ps.v, ps.p, ps.rho, ps.vol, v_eval))
         acc = ps.extra.setdefault("a", np.zeros((ps.n, cfg.dim)))
         if self.surface_tension:
             fst = self.surface_tension_force(ps, nl)
@@ -281,15 +292,32 @@ class Scheme:
         if self.continuity and cfg.delta > 0:
             self.density_gradient(ps.x, ps.rho, ps.vol, ps.kind, nl.nbr, nl.count, cfg.h, self.norm,
                                   box.length, box.periodic, grad_rho)
+            self.refresh_ghosts("density_gradient", (grad_rho,))
         self.force_pass(ps.x, v_eval, ps.m, ps.rho, ps.p, ps.vol, ps.kind, ps.phase, ph.mu,
                         nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic, self.K,
                         self.eta2, self.g * gf, self.w_dx, self.shift_A, self.shift_n, cfg.delta, ph.c,
                         v_visc, noslip, fst, grad_rho, acc, gradc, gradv, drho)
-        limits = eq9_limits(v_eval, acc, ps.rho, ps.phase, ps.kind, ph.rho0, ph.c, ph.gamma,
-                            ph.mu, ph.sigma, cfg.h, *cfg.C, cfg.viscosity, cfg.surface_tension)
+        limits = self.dt_limits(v_eval, acc, ps.rho, ps.phase, ps.kind)
         # pairs really evaluated: neighbour search candidates aside, density + force passes
         self.pairs_per_eval = (4 if self.surface_tension else 2) * nl.n_pairs
         return Evaluation(nl, limits, gradc, gradv)
+
+    def owned_rows(self, ps: ParticleSet) -> int:
+        """Rows that get neighbour lists: all here; a distributed run's owned rows (its
+        halo rows have empty lists, so every pass does no work on them)."""
+        return ps.n
+
+    def refresh_ghosts(self, stage: str, arrays) -> None:
+        """Hook after a pass whose results ``arrays`` are read at neighbours: a
+        distributed run (solver.parallel.scheme) updates here the rows of its halo
+        particles from their owners. Every pass whose output a later pass reads at
+        neighbour j needs one. Serial: nothing to do."""
+
+    def dt_limits(self, v, a, rho, phase, kind) -> np.ndarray:
+        """Per-criterion minima of eq 9 (a distributed run: over owned rows, all ranks)."""
+        cfg, ph = self.cfg, self.cfg.phases
+        return eq9_limits(v, a, rho, phase, kind, ph.rho0, ph.c, ph.gamma, ph.mu, ph.sigma, cfg.h,
+                          *cfg.C, cfg.viscosity, cfg.surface_tension)
 
     def _field(self, ps: ParticleSet, name: str, shape: tuple) -> np.ndarray:
         arr = ps.extra.get(name)
@@ -309,6 +337,7 @@ class Scheme:
         self.colour_gradient(ps.x, ps.rho, ps.vol, ps.kind, ps.phase, cfg.phases.sigma_pair,
                              nl.nbr, nl.count, cfg.h, self.norm, box.length, box.periodic,
                              gradc, sgradc)
+        self.refresh_ghosts("colour_gradient", (gradc,))
         self.curvature(ps.x, ps.vol, ps.kind, ps.phase, gradc, nl.nbr, nl.count, cfg.h,
                        self.norm, box.length, box.periodic, NORMAL_EPS, kappa)
         csf_force(ps.kind, kappa, sgradc, fst)

@@ -1,4 +1,19 @@
-"""Time step of paper eq 9: the minimum over particles of four criteria."""
+"""Time step of paper eq 9: the minimum over particles of four criteria.
+
+The viscous coefficient C2 depends on the viscous operator and the integrator. The
+predictor-corrector (solver.integrator) puts the predicted velocity v^n + dt a^n into
+the viscous term, which for du/dt = -lambda u is stable for lambda dt < 1 (half of
+forward Euler's range). The largest eigenvalue of the viscous sum on a lattice (the
+grid-scale mode k = pi / dx), computed from the quintic kernel:
+
+    Cleary eq 5b (K = 2(d + 2)):  lambda_max = 10.3 nu / h^2 (2D), 9.7-10.6 (3D)
+    Morris 1997:                  lambda_max =  3.8 nu / h^2 (2D), 3.9 (3D)
+
+so C2 < 0.097 with eq 5b and < 0.26 with Morris's form (eta^2 = 0.01 h^2 included;
+tests/solver/test_physics.py measures both): the paper's C2 = 0.25 is only
+safe with Morris's term. Where viscosity sets dt (low-Re cases) a scene with eq 5b
+sets C2 <= 0.09 (e.g. config/validation/square-droplet.yaml).
+"""
 
 from __future__ import annotations
 

@@ -10,8 +10,14 @@ dx: 1.0e-4
 h_over_dx: 1.0
 domain: {lo: [0.0, 0.0], hi: [2.0e-3, 2.0e-3], periodic: [true, true]}
 phases:
-  - {name: gas, preset: paper_gas, p_back: 1.0e4}
-  - {name: liquid, preset: paper_liquid, p_back: 1.0e4}
+  # p_back of eq 7 >= 2 rho_g U^2 (2.6e5 Pa): the 100 m/s gas's pressure swings
+  # (~ rho_g U^2 = 1.3e5 Pa) then keep p > 0 everywhere, so eq 5a stays out of the
+  # tensile instability (Monaghan 2000; Adami, Hu & Adams 2010 sec. 4 choose p_back
+  # the same way). Measured at N = 20: p_back = 1e4 Pa let the gas go to p < 0 and
+  # turn to a 25 m/s rms particle noise with 15 % density errors; 3e5 Pa: 2 m/s, 0.5 %.
+  # The same p_back on both sides keeps the rest state at equal pressures.
+  - {name: gas, preset: paper_gas, p_back: 3.0e5}
+  - {name: liquid, preset: paper_liquid, p_back: 3.0e5}
 physics: {viscosity: true, surface_tension: true}
 time: {t_end: 1.0e-4, output_interval: 5.0e-6}
 initial:

@@ -14,7 +14,13 @@ phases:
   - {name: outer, rho0: 1.0, mu: 0.2, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 1.0}
   - {name: drop, rho0: 1.0, mu: 0.2, gamma: 1.0, c: 20.0, p_back: 10.0, sigma: 1.0}
 physics: {viscosity: true, surface_tension: true}
-time: {t_end: 1.0, output_interval: 0.05}
+# C2 = 0.09 instead of the paper's 0.25: at nu = 0.2 the viscous limit of eq 9 sets dt,
+# and the Cleary operator (eq 5b, K = 8) has a grid-scale eigenvalue 10.4 nu / h^2
+# (2.7 x Morris's), while the predictor-corrector with the predicted velocity in the
+# viscous term is stable for lambda dt < 1: C2 < 0.096 (solver/timestep.py). Measured
+# at N = 40: C2 = 0.25 grows a corner mode (|a| x 2 every 5 steps, max|u| 0.8 at t = 1,
+# Laplace error 18 %); C2 = 0.09: max|u| 2e-3, Laplace error 9.5 %.
+time: {t_end: 1.0, output_interval: 0.05, C2: 0.09}
 initial:
   fill: box
   phase: outer

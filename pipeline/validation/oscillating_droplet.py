@@ -47,10 +47,26 @@ def history(rundir, scene):
     return rows
 
 
+#: an extremum whose swing to a neighbouring extremum is below this fraction of the
+#: whole swing max(a) - min(a) is noise: the semi-axis is set by the one outermost
+#: particle, which jitters by a fraction of dx (at ratio 1000, N = 30, it made a
+#: spurious maximum 0.008 after the first one)
+MIN_SWING = 0.1
+
+
 def _extrema(t, a):
-    mx = [i for i in range(1, len(a) - 1) if a[i] >= a[i - 1] and a[i] > a[i + 1]]
-    mn = [i for i in range(1, len(a) - 1) if a[i] <= a[i - 1] and a[i] < a[i + 1]]
-    return mx, mn
+    """Indices of the maxima and minima of ``a``, alternating, without noise pairs."""
+    ext = [(i, 1) for i in range(1, len(a) - 1) if a[i] >= a[i - 1] and a[i] > a[i + 1]]
+    ext += [(i, -1) for i in range(1, len(a) - 1) if a[i] <= a[i - 1] and a[i] < a[i + 1]]
+    ext.sort()
+    thr = MIN_SWING * (max(a) - min(a))
+    while len(ext) > 1:  # drop the adjacent max/min pair with the smallest swing
+        sw = [abs(a[p[0]] - a[q[0]]) for p, q in zip(ext, ext[1:])]
+        k = min(range(len(sw)), key=sw.__getitem__)
+        if sw[k] >= thr:
+            break
+        del ext[k:k + 2]
+    return [i for i, s in ext if s > 0], [i for i, s in ext if s < 0]
 
 
 def _peak(t, a, i):

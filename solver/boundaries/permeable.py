@@ -37,7 +37,9 @@ from scipy.spatial import cKDTree
 
 from ..config import PermeablePatch
 from ..neighbours import min_image
+from ..parallel.comm import SerialComm
 from ..particles import Kind, ParticleSet
+from ..ramps import ramp_factor
 from ..terms.walls import eos_density
 
 INLET, OUTLET = 0, 1
@@ -84,19 +86,28 @@ class PermeableBoundaries:
         self.phases = phases
         self.w, self.h, self.norm = kernel_w, h, norm
         self.dt = 0.0
+        self.time = 0.0  # of the evaluation (set by the scheme): inlet ramps
         self._trees: dict[int, tuple[cKDTree, np.ndarray]] = {}
+        self.comm = SerialComm()  # a distributed run sets its communicator (solver.parallel)
 
     # -- topology: crossings, creation, deletion (before an evaluation) ------------
     def _signed(self, ps: ParticleSet, pt: PermeablePatch) -> np.ndarray:
         return pt.sign * (ps.x[:, pt.axis] - pt.position)
 
+    def index_markers(self, ps: ParticleSet) -> None:
+        """Index every patch's markers (which never move, appear or vanish) in id
+        order, so the nearest-marker choice does not depend on the memory layout.
+        Built on first use from ``ps``; a distributed run calls it with the full set,
+        as one rank holds only some markers (solver.parallel)."""
+        for ip, pt in enumerate(self.patches):
+            mk = np.nonzero((ps.kind == Kind.MARKER) & (ps.extra["patch"] == ip))[0]
+            mk = mk[np.argsort(ps.id[mk])]
+            self._trees[ip] = (cKDTree(np.delete(ps.x[mk], pt.axis, axis=1)), ps.id[mk].copy())
+
     def _marker_tree(self, ps: ParticleSet, ip: int):
-        mk = (ps.kind == Kind.MARKER) & (ps.extra["patch"] == ip)
-        key = ip
-        if key not in self._trees:
-            pts = np.delete(ps.x[mk], self.patches[ip].axis, axis=1)
-            self._trees[key] = (cKDTree(pts), ps.id[mk].copy())
-        return self._trees[key]
+        if ip not in self._trees:
+            self.index_markers(ps)
+        return self._trees[ip]
 
     def constrain_buffers(self, ps: ParticleSet, dt: float) -> None:
         """Buffers are convected along their patch normal only: the drift of the
@@ -118,7 +129,7 @@ class PermeableBoundaries:
         flux = {}
         patch = ps.extra["patch"]
         keep = np.ones(ps.n, bool)
-        new_buffers = []
+        new_buffers = {}
         for ip, pt in enumerate(self.patches):
             s = self._signed(ps, pt)
             mine = patch == ip
@@ -134,7 +145,7 @@ class PermeableBoundaries:
                     shift[pt.axis] = -pt.sign * self.layers * self.dx
                     nb_ = ps.take(own)
                     nb_.x += shift
-                    new_buffers.append(nb_)
+                    new_buffers[ip] = nb_
                     ps.kind[idx] = Kind.FLUID
                     patch[idx] = -1
                     ps.extra["marker_id"][idx] = -1
@@ -158,23 +169,52 @@ class PermeableBoundaries:
             keep &= ~gone
         if not keep.all():
             ps.reorder(np.nonzero(keep)[0])
-        for nb_ in new_buffers:
-            ps.append(nb_)
+        self.append_buffers(ps, new_buffers)
         return flux
 
+    def append_buffers(self, ps: ParticleSet, parts: dict[int, ParticleSet]) -> None:
+        """Append the new buffers ``parts[patch]`` (copies of their parents, parent ids)
+        with ids from the run's counter in (patch, parent id) order: the same ids
+        whatever the memory layout or the number of ranks, whose parents' ids are
+        gathered here (a collective call: every rank makes it every step)."""
+        gathered = self.comm.allgather({ip: nb_.id for ip, nb_ in parts.items()})
+        base = ps.next_id
+        for ip in range(len(self.patches)):
+            everyone = np.sort(np.concatenate([g[ip] for g in gathered if ip in g] + [np.empty(0, np.int64)]))
+            if ip in parts:
+                nb_ = parts[ip].take(np.argsort(parts[ip].id))
+                ids = base + np.searchsorted(everyone, nb_.id)
+                ps.append(nb_)
+                ps.id[ps.n - nb_.n:] = ids
+            base += everyone.size
+        ps.next_id = base
+
     def _in_region(self, ps, pt) -> np.ndarray:
-        lo, hi = np.asarray(pt.region_lo), np.asarray(pt.region_hi)
+        """Rows within the patch's face, widened by dx: a particle at the rim of the face
+        (beside its wall) that crosses the plane still becomes a buffer. One dx keeps
+        the faces of concentric patches on one plane apart (walls of 2 dx or more)."""
+        lo, hi = np.asarray(pt.region_lo) - self.dx, np.asarray(pt.region_hi) + self.dx
         inside = np.ones(ps.n, bool)
         for k in range(self.dim):
             if k != pt.axis:
                 inside &= (ps.x[:, k] >= lo[k]) & (ps.x[:, k] <= hi[k])
+        if pt.r_out is not None:
+            rel = ps.x - np.asarray(pt.centre)
+            rel[:, pt.axis] = 0.0
+            r = np.sqrt((rel**2).sum(1))
+            inside &= (r >= pt.r_in - self.dx) & (r <= pt.r_out + self.dx)
         return inside
 
     # -- state: markers record, buffers take their marker's state (in an evaluation) --
-    def impose(self, ps: ParticleSet, nl, v_eval: np.ndarray, box) -> None:
+    def impose(self, ps: ParticleSet, nl, v_eval: np.ndarray, box, sync=None) -> None:
+        """Markers record the fluid and set the imposed state; then buffers copy their
+        marker's. ``sync(arrays)`` (a distributed run's halo refresh) runs in between,
+        so a buffer whose marker is a ghost copies the owner's new marker state."""
         ph = self.phases
         mk = np.nonzero(ps.kind == Kind.MARKER)[0]
         if mk.size == 0:
+            if sync is not None:  # collective: the other ranks refresh their markers
+                sync((ps.v, ps.p, ps.rho))
             return
         rec_v = np.zeros((mk.size, self.dim))
         rec_p = np.zeros(mk.size)
@@ -197,7 +237,7 @@ class PermeableBoundaries:
                 pr = p_ref[rows]
                 pr[has] += relax * (pf[has] - pr[has])
                 p_ref[rows] = pr
-                u0 = u_imp[rows]
+                u0 = u_imp[rows] * ramp_factor(self.time, pt.ramp)
                 J3 = np.where(has, -rho0 * c * (vf @ n - u0 @ n) + (pf - pr), 0.0)
                 ps.v[rows] = u0 - np.outer(J3 / (2 * rho0 * c), n)
                 ps.p[rows] = pr + 0.5 * J3
@@ -213,6 +253,8 @@ class PermeableBoundaries:
                 ps.p[rows] = pt.pressure + 0.5 * J2
             for r in rows:
                 ps.rho[r] = eos_density(ps.p[r], rho0, c, ph.gamma[k], ph.p_back[k])
+        if sync is not None:
+            sync((ps.v, ps.p, ps.rho))
         # buffers take their marker's state
         buf = np.nonzero(ps.kind == Kind.BUFFER)[0]
         if buf.size:

@@ -23,8 +23,15 @@ eq 5d, in the multi-phase SPH form of Hu & Adams (2006) and Adami, Hu & Adams (2
                              / sum_b phi_ab r_ab . grad_a W_ab V_b
 
    with n^ = grad c / |grad c|, phi_ab = 1 for neighbours with a valid normal (a
-   particle with any other-phase neighbour), 0 otherwise, and s_ab = +1 for the same
-   phase, -1 across the interface (b's normal points into a's phase). The denominator,
+   particle with any other-phase neighbour) on a's face of the interface,
+   n^_a . s_ab n^_b > 0, 0 otherwise, and s_ab = +1 for the same phase, -1 across the
+   interface (b's normal points into a's phase). The face test extends Adami's
+   phi_ab (Morris 2000's normal filter) to thin sheets: in a liquid sheet 3-5
+   particles thick the rows near one face see the other face's normals, opposed to
+   theirs, and without the test a flat sheet gets a spurious curvature ~ 1/dx (measured
+   9.3e3 1/m at dx = 0.1 mm on the liquid-sheet case) whose force pinches the sheet.
+   A curved face of radius R >= the support radius 3h turns its normal by less than
+   90 degrees within the support, so the test drops only the other face. The denominator,
    which is -d for a full kernel support, renormalises the truncated support of the
    valid-normal band. A 2D droplet has kappa = +1/R on its inside particles (div of
    the outward normal) and -1/R on the outside ones (div of the inward normal), whose
@@ -131,6 +138,14 @@ def make_curvature(dw):
                 gj = 1.0 / math.sqrt(gj)
                 if phase[j] != phase[i]:
                     gj = -gj  # b's normal points into a's phase
+                # b on another face of the phase (a sheet thinner than two supports):
+                # its normal is opposed to a's and says nothing about a's face. The
+                # threshold is below zero so that normals perpendicular to round-off
+                # (a square drop's corners on a lattice) are kept whatever the sum order
+                # (an MPI decomposition or a memory reorder must not flip the test)
+                if n0 * gradc[j, 0] * gj + (n1 * gradc[j, 1] * gj if dim > 1 else 0.0) \
+                        + (n2 * gradc[j, 2] * gj if dim > 2 else 0.0) < -1e-9:
+                    continue
                 d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 gw = dw(math.sqrt(r2), h, norm) / math.sqrt(r2)

@@ -23,6 +23,21 @@ def test_liquid_sheet_short_runs_conserves_mass(tmp_path):
     assert r["passed"]
 
 
+def test_liquid_sheet_four_particles_across_stays_quiet(tmp_path):
+    """N = 20 (4 particles across the sheet, the nozzle's resolution) to t = 8e-5 s,
+    ~700 steps. Measured at t = 8e-5 s: the density-weighted interface pressure
+    (Adami 2010) pumps the gas's energy into the liquid rows (22 % density error,
+    diverged at 9.1e-5 s; at p_back = 1e4 Pa at 5.9e-5 s); p_back = 1e4 Pa with the
+    Hu & Adams 2006 form lets the gas go tensile (15 %); the scene's settings: 0.1 %,
+    KE falling."""
+    r = run_case("liquid-sheet", tmp_path, resolution=20, progress=False,
+                 extra_overrides={"time": {"t_end": 8.0e-5, "output_interval": 2.0e-5}})
+    m = r["metrics"]
+    assert r["passed"] and m["finite"]
+    assert m["ke_max_over_initial"] <= 1.0 + 1e-9
+    assert m["max_density_error"] < 0.01
+
+
 def test_square_droplet_short(tmp_path):
     """N = 20 (R/dx = 3.4) to t = 0.3: the square rounds off, area within 2 %,
     parasitic velocity decays; the jump is only checked to be the right sign and

@@ -145,3 +145,33 @@ def test_gravity_ramp_is_smooth_from_zero_to_one():
         sch.time = t
         vals.append(sch.gravity_factor())
     assert vals == pytest.approx([0.0, 0.5, 1.0, 1.0])
+
+
+@pytest.mark.parametrize("model, lam_ref", [("cleary", 10.29), ("morris", 3.78)])
+def test_viscous_grid_mode_eigenvalue_and_c2_bound(model, lam_ref):
+    """The grid-scale mode u_x = (-1)^i decays at lambda = -a_x / u_x; the
+    predictor-corrector is stable for lambda dt < 1 (solver.timestep), so eq 9 needs
+    C2 < h^2 / (nu lambda): 0.097 with eq 5b, 0.26 with Morris (2D, h = 1.3 dx,
+    eta^2 = 0.01 h^2 included). A
+    scene with eq 5b whose dt viscosity sets must keep C2 under the bound."""
+    n_side, hdx, nu = 16, 1.3, 1.0
+    dx = 1.0 / n_side
+    g = (np.arange(n_side) + 0.5) * dx
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    v = np.zeros_like(x)
+    v[:, 0] = np.where(np.rint(x[:, 0] / dx - 0.5).astype(int) % 2 == 0, 1.0, -1.0)
+    cfg = SolverConfig(dim=2, dx=dx, h=hdx * dx, box=Box.make([0, 0], [1, 1], [True, True]),
+                       phases=PhaseTable.from_rows([dict(name="f", rho0=1.0, mu=nu, gamma=1.0,
+                                                         c=10.0, p_back=0.0, sigma=0.0)]),
+                       t_end=1.0, output_interval=1.0, viscosity_model=model)
+    ps = ParticleSet.create(x, dx**2, v=v, rho=1.0)
+    sch = Scheme(cfg)
+    sch.evaluate(ps, ps.v)
+    ps.m[:] = ps.vol  # summation density exactly 1 on the lattice: a = f_v
+    sch.evaluate(ps, ps.v)
+    lam = -ps.extra["a"][:, 0] / v[:, 0] * cfg.h**2 / nu
+    assert np.allclose(lam, lam_ref, rtol=0.01)
+    if model == "cleary":
+        from pipeline.scene import load_scene
+        from pipeline.validation import scene_path
+        assert load_scene(scene_path("square-droplet")).time.C2 < 1.0 / lam_ref

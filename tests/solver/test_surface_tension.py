@@ -10,7 +10,7 @@ from pipeline.scene import SceneError, parse_scene
 from pipeline.solve import box_lattice, solver_config
 from solver.config import PhaseTable
 from solver.scheme import Scheme
-from solver.terms.interface import hu_adams_pressure_pair
+from solver.terms.interface import density_weighted_pressure_pair, number_density_pressure_pair
 from solver.terms.pressure import pressure_pair
 
 
@@ -36,6 +36,19 @@ def test_flat_interface_has_no_force():
     assert np.abs(ps.extra["fst"]).max() < 1e-8
     # the colour gradient itself is there (the band is an interface)
     assert np.abs(ps.extra["gradc_st"]).max() > 1.0
+
+
+@pytest.mark.parametrize("thickness", [3, 4, 5])
+def test_thin_flat_sheet_has_no_force(thickness):
+    """A sheet 3-5 particles thick (the nozzle's resolution, paper hdx = 1): the rows
+    near one face see the other face's (opposed) normals; they must not make a curvature."""
+    n = 40
+    lo = (n // 2 - thickness // 2) / n  # faces between lattice rows
+    ps = _evaluate(_scene([dict(shape="band", phase="drop", axis=1, lo=lo, hi=lo + thickness / n)],
+                          n=n, hdx=1.0, rho_out=0.0107))
+    assert int((ps.phase == 1).sum()) == thickness * n
+    assert np.abs(ps.extra["kappa"]).max() < 1e-6
+    assert np.abs(ps.extra["fst"]).max() < 1e-6
 
 
 @pytest.mark.parametrize("rho_out, tol", [(1.0, 0.07), (0.001, 0.25)])
@@ -86,16 +99,23 @@ def test_scene_pair_and_region_errors_name_the_key():
         _scene([dict(shape="circle", phase="drop", centre=[0.5], radius=0.2)])
 
 
-def test_hu_adams_pressure_is_eq5a_within_a_phase_and_symmetric():
+def test_interface_pressures_are_eq5a_at_equal_volumes_and_symmetric():
     V = 0.01
-    assert hu_adams_pressure_pair(3.0, 5.0, 1.0, 1.0, V, V) == pytest.approx(pressure_pair(3.0, 5.0, V))
+    assert number_density_pressure_pair(3.0, 5.0, V, V) == pytest.approx(pressure_pair(3.0, 5.0, V))
+    assert density_weighted_pressure_pair(3.0, 5.0, 1.0, 1.0, V, V) == pytest.approx(
+        pressure_pair(3.0, 5.0, V))
     # pair force m_a a_a = V_a * s_ab * grad W: symmetric coefficient -> momentum conserved
-    sa = V * hu_adams_pressure_pair(3.0, 5.0, 1000.0, 1.0, V, 1.2 * V)
-    sb = 1.2 * V * hu_adams_pressure_pair(5.0, 3.0, 1.0, 1000.0, 1.2 * V, V)
+    assert V * number_density_pressure_pair(3.0, 5.0, V, 1.2 * V) == pytest.approx(
+        1.2 * V * number_density_pressure_pair(5.0, 3.0, 1.2 * V, V))
+    sa = V * density_weighted_pressure_pair(3.0, 5.0, 1000.0, 1.0, V, 1.2 * V)
+    sb = 1.2 * V * density_weighted_pressure_pair(5.0, 3.0, 1.0, 1000.0, 1.2 * V, V)
     assert sa == pytest.approx(sb)
     # across a heavy/light pair the blended pressure is ~ the light phase's
-    p = -hu_adams_pressure_pair(100.0, 1.0, 1000.0, 1.0, V, V) / (2 * V)
+    p = -density_weighted_pressure_pair(100.0, 1.0, 1000.0, 1.0, V, V) / (2 * V)
     assert p == pytest.approx((1.0 * 100.0 + 1000.0 * 1.0) / 1001.0)
+    # the number-density form keeps each particle's own pressure on its own volume
+    assert number_density_pressure_pair(100.0, 1.0, V, 2 * V) == pytest.approx(
+        -(100.0 * V**2 + 4 * V**2) / V)
 
 
 def test_c3_active_with_surface_tension():
