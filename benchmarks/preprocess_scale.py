@@ -4,8 +4,11 @@ tagging + packing at several dx, extrapolated to the paper's dx = 33.33 um
 
     python benchmarks/preprocess_scale.py --dx 2e-4 1e-4 --pack-iter 20 --out bench.json
 
-Each dx runs in its own process (peak RSS per run). Extrapolation: lattice time
-and memory ~ N (particles), packing ~ N_band x iterations (N_band ~ wall area / dx^2).
+Each dx runs in its own process (peak RSS per run). Extrapolation from the finest
+run: lattice time ~ N (particles, ~ dx^-3), lattice memory = base + slope x N
+(slope between the two finest runs); packing time ~ N_moving x iterations and its
+extra memory (neighbour list, candidate faces) ~ N_support, both ~ wall area / dx^2;
+peak = lattice memory + packing extra.
 """
 
 from __future__ import annotations
@@ -18,8 +21,6 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-
-import numpy as np
 
 PAPER_DX = 33.33e-6
 
@@ -58,21 +59,39 @@ def one(dx: float, pack_iter: int, work: Path) -> dict:
         out["pack_n_moving"] = rep.n_moving
         out["pack_n_support"] = rep.n_support
         out["pack_s_per_iter"] = out["pack_s"] / rep.iterations
+        out["pack_converged"] = rep.converged
+        out["rss_after_pack_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+        out["pack_extra_GiB"] = max(out["rss_after_pack_GiB"] - out["rss_after_lattice_GiB"], 0.0)
         out["pack_before"], out["pack_after"] = rep.before, rep.after
     out["peak_rss_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     return out
 
 
 def extrapolate(runs: list[dict], iters_full: int) -> dict:
-    r = min(runs, key=lambda x: x["dx"])
+    """Paper-dx estimate from the finest run; memory from the slope between the two
+    finest runs (RSS = base + per-particle x N), since at coarse dx the fixed
+    ~0.4 GiB of interpreter, Numba and gmsh dominates and would be scaled by N."""
+    runs = sorted(runs, key=lambda x: x["dx"])
+    r = runs[0]
     s3 = (r["dx"] / PAPER_DX) ** 3
     s2 = (r["dx"] / PAPER_DX) ** 2
-    est = {"from_dx": r["dx"], "particles": r["counts"]["total"] * s3,
-           "lattice_s": r["lattice_s"] * s3, "memory_lattice_GiB": r["rss_after_lattice_GiB"] * s3}
+    n_full = r["counts"]["total"] * s3
+    est = {"from_dx": r["dx"], "particles": n_full, "lattice_s": r["lattice_s"] * s3}
+    if len(runs) > 1:
+        q = runs[1]
+        per = (r["rss_after_lattice_GiB"] - q["rss_after_lattice_GiB"]) / (r["counts"]["total"] - q["counts"]["total"])
+        base = r["rss_after_lattice_GiB"] - per * r["counts"]["total"]
+        est["memory_lattice_GiB"] = base + per * n_full
+        est["lattice_bytes_per_particle"] = per * 2**30
+    else:
+        est["memory_lattice_GiB"] = r["rss_after_lattice_GiB"] * s3
     if "pack_s_per_iter" in r:
         est["pack_support"] = r["pack_n_support"] * s2
         est["pack_s"] = r["pack_s_per_iter"] * s2 * iters_full
         est["pack_iterations_assumed"] = iters_full
+        est["memory_pack_extra_GiB"] = r["pack_extra_GiB"] * s2
+        est["memory_peak_GiB"] = est["memory_lattice_GiB"] + est["memory_pack_extra_GiB"]
+        est["total_s"] = est["lattice_s"] + est["pack_s"]
     return est
 
 
@@ -80,6 +99,8 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--dx", type=float, nargs="+", default=[2e-4, 1e-4])
     p.add_argument("--pack-iter", type=int, default=20)
+    p.add_argument("--full-iter", type=int, default=300,
+                   help="packing iterations assumed at the paper's dx (pack's default max_iter)")
     p.add_argument("--out", default="preprocess_scale.json")
     p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)
     a = p.parse_args()
@@ -96,7 +117,7 @@ def main():
               f"pack {runs[-1].get('pack_s', 0):.1f} s, peak {runs[-1]['peak_rss_GiB']:.2f} GiB", flush=True)
     from solver.io import write_json_atomic
     write_json_atomic(a.out, {"runs": runs, "paper_dx": PAPER_DX,
-                              "extrapolated_to_paper_dx": extrapolate(runs, 200),
+                              "extrapolated_to_paper_dx": extrapolate(runs, a.full_iter),
                               "note": "extrapolated, not measured: the full size was not run"})
 
 

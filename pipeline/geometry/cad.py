@@ -127,7 +127,13 @@ def nozzle_profile(nz: Nozzle) -> Profile:
     e.append(seg((nz.stage1_r_in, zse), (0.0, zse), "wall_nozzle"))            # splitter end
     liq = [seg((nz.liquid_r_out, z0), (nz.liquid_r_in, z0), "inlet_liquid")]
     liq += _wall_edges(b["lqi"], zs, True)
-    liq.append(seg((nz.liquid_exit_r_in, 0.0), (nz.liquid_exit_r_out, 0.0), None))
+    ze = nz.liquid_extension  # the initial liquid sheet beyond the exit, if any
+    if ze > 0:
+        liq.append(seg((nz.liquid_exit_r_in, 0.0), (nz.liquid_exit_r_in, ze), None))
+        liq.append(seg((nz.liquid_exit_r_in, ze), (nz.liquid_exit_r_out, ze), None))
+        liq.append(seg((nz.liquid_exit_r_out, ze), (nz.liquid_exit_r_out, 0.0), None))
+    else:
+        liq.append(seg((nz.liquid_exit_r_in, 0.0), (nz.liquid_exit_r_out, 0.0), None))
     liq += _wall_edges(b["lqo"], zs, False)
     return Profile(e, liq)
 

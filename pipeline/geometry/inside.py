@@ -134,9 +134,12 @@ def lattice_points(flat: np.ndarray, origin, dx: float, shape) -> np.ndarray:
 
 # ---------------------------------------------------------------- bin grids
 class TriGrid:
-    """Uniform 3D bins of size ``cell``; each triangle is listed in every bin its
-    bounding box expanded by ``reach`` overlaps, so a point's own bin lists every
-    triangle closer than ``reach``."""
+    """Uniform 3D bins of size ``cell``; each triangle is listed in every bin whose
+    centre is closer to it than ``reach`` + half the bin diagonal (a conservative
+    sphere test: every point of the bin closer than ``reach`` to the triangle is
+    covered), so a point's own bin lists every triangle closer than ``reach``. The
+    distance test, rather than the triangle's bounding box, keeps long slanted
+    triangles out of the bins they only overlap by their box."""
 
     def __init__(self, tri: np.ndarray, cell: float, reach: float):
         self.tri = np.ascontiguousarray(tri, np.float64)
@@ -152,6 +155,8 @@ def _bin_tris(tri, lo, cell, nb3, reach):
     m = tri.shape[0]
     ncell = nb3[0] * nb3[1] * nb3[2]
     cnt = np.zeros(ncell + 1, np.int64)
+    r2 = (reach + 0.5 * math.sqrt(3.0) * cell) ** 2
+    ctr = np.empty(3)
     for pas in range(2):
         if pas == 1:
             for c in range(ncell):
@@ -169,6 +174,12 @@ def _bin_tris(tri, lo, cell, nb3, reach):
             for a in range(i0[0], i1[0] + 1):
                 for b in range(i0[1], i1[1] + 1):
                     for c in range(i0[2], i1[2] + 1):
+                        ctr[0] = lo[0] + (a + 0.5) * cell
+                        ctr[1] = lo[1] + (b + 0.5) * cell
+                        ctr[2] = lo[2] + (c + 0.5) * cell
+                        q = closest_on_triangle(ctr, tri[t, 0], tri[t, 1], tri[t, 2])
+                        if ((ctr - q) ** 2).sum() > r2:
+                            continue
                         cid = (a * nb3[1] + b) * nb3[2] + c
                         if pas == 0:
                             cnt[cid + 1] += 1

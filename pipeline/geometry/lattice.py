@@ -163,6 +163,13 @@ def build_lattice(fluid: PatchedMesh, shell_tri: np.ndarray, dx: float, R: float
         xm.append(m)
         gm.append(np.full(len(m), g))
         nm.append(np.tile(n_in, (len(m), 1)))
+    # walls continue alongside the buffer layers (as around a box lattice's inlets), or
+    # fluid pushed out radially at a patch rim (swirl) would leave through the buffer zone
+    collar = [_collar(fluid.patch_plane(g), origin, dx, shape, R) for g in fluid.permeable_groups()]
+    flat_c = np.unique(np.concatenate(collar))
+    flat_c = flat_c[~taken[flat_c]]
+    taken[flat_c] = True
+    xw = np.concatenate([xw, lattice_points(flat_c, origin, dx, shape)])
     xb, gb, nb_ = np.concatenate(xb), np.concatenate(gb), np.concatenate(nb_)
     xm, gm, nm = np.concatenate(xm), np.concatenate(gm), np.concatenate(nm)
     # wall particles: nearest wall face -> group and normal (into the fluid)
@@ -194,6 +201,27 @@ def build_lattice(fluid: PatchedMesh, shell_tri: np.ndarray, dx: float, R: float
     vols = {"fluid_lattice": len(xf) * dx**3, "fluid_mesh": fluid.volume(),
             "shell_lattice": len(xw) * dx**3}
     return LatticeResult(ps, origin, shape, counts, vols)
+
+
+def _collar(plane: dict, origin, dx: float, shape, R: float) -> np.ndarray:
+    """Flat lattice indices of the ring of width R around a disc or annular patch,
+    behind its plane to depth R: r_out < r < r_out + R, and r_in - R < r < r_in for an
+    annulus (in-plane radius about the patch centre)."""
+    c, n = np.asarray(plane["centre"]), np.asarray(plane["normal"])
+    r_in, r_out = plane["r_in"], plane["r_out"]
+    lo = np.floor((c - r_out - 2 * R - origin) / dx).astype(int).clip(0, np.asarray(shape) - 1)
+    hi = np.ceil((c + r_out + 2 * R - origin) / dx).astype(int).clip(0, np.asarray(shape) - 1)
+    ijk = np.stack(np.meshgrid(*[np.arange(a, b + 1) for a, b in zip(lo, hi)], indexing="ij"), -1).reshape(-1, 3)
+    x = origin + (ijk + 0.5) * dx
+    rel = x - c
+    s = rel @ n  # < 0 behind the plane (n points into the fluid)
+    rel -= np.outer(s, n)
+    r = np.linalg.norm(rel, axis=1)
+    ring = (r > r_out) & (r < r_out + R)
+    if r_in > 0:
+        ring |= (r < r_in) & (r > r_in - R)
+    sel = ring & (s < 0) & (s > -R)
+    return np.ravel_multi_index(tuple(ijk[sel].T), shape)
 
 
 def _inward(xb, nb_, dx, R):

@@ -1,42 +1,77 @@
-"""Particle packing of the wall particles and the fluid layer next to the walls,
-each inside its own constrained volume, so that the wall surface is not aliased
-by the lattice's staircase (Dauch et al. 2017; paper section 3).
+"""Particle packing of the wall particles and the fluid layers next to the walls,
+each inside its own volume, so that the wall surface is not aliased by the
+lattice's staircase (Dauch et al. 2017, CAD2SPH; paper section 3).
 
-Relaxation (SPHinXsys level-set relaxation, Zhu, Zhang & Adams 2021; Negi &
-Ramachandran 2021): every moving particle i is displaced down the gradient of the
-kernel sum Gamma_i = sum_j V_j W_ij,
+Method: the particle packing of Colagrossi et al. (2012) with the frozen outer
+particles and the surface-projected boundary layer of Negi & Ramachandran (2021),
+run as one coupled body of fluid and wall particles (the "complex" relaxation of
+SPHinXsys, Zhu, Zhang & Adams 2021):
 
-    dr_i = -alpha h^2 sum_j V_j grad_i W_ij,   |dr_i| <= 0.05 dx,   alpha = 0.2,
+* **Force.** A uniform repulsive background pressure gives the acceleration
+  -(p_b / rho) sum_j V_j grad_i W_ij = -p_b grad Gamma_i with Gamma_i = sum_j V_j W_ij,
+  which moves particles down the gradient of the kernel sum until it is uniform.
+  Colagrossi's damped dynamics du/dt = -p_b grad Gamma - beta u, integrated with one
+  Euler step per iteration, is the heavy-ball iteration
 
-with the solver's kernel (``solver.kernels``) and cell-list neighbour search
-(``solver.neighbours.build_neighbour_list``, radius 3h + skin, rebuilt when a
-particle has moved skin/2). Surface bounding (SPHinXsys): the CAD wall surface
-is a hard constraint -- a fluid particle is kept at least dx/2 inside the fluid,
-a first-layer wall particle between dx/2 and 1.5 dx inside the wall (distance to the nearest wall face,
-exact, :func:`pipeline.geometry.inside.closest`); with the particles pushed
-against that bound the first layers settle at dx/2 on either side of the wall.
-Frozen: the wall beyond its first layer (> 1.5 dx from the fluid), fluid deeper than
-the band, everything within R + dx of a permeable patch (markers, buffers and
-the lattice layers they are aligned with). Convergence: max |dr| < tol dx, or
-``max_iter``.
+      u_i <- mu u_i - alpha h^2 grad Gamma_i,    r_i <- r_i + u_i,
 
-Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread) in the
-fluid interior and within R of the wall (fluid and first wall layer), zero-order
-residual h |sum_j V_j grad W_ij|, distance of the first wall layer and first
-fluid layer to the CAD surface relative to dx/2, and the particles that left
-their volume (exact inside tests; must be 0).
+  with mu = 1 - beta dt (``momentum``) and alpha = p_b dt^2 / h^2 (``alpha``); mu = 0
+  is the SPHinXsys relaxation step dr = -alpha h^2 grad Gamma. The solver's kernel
+  (``solver.kernels``) and cell-list neighbour list (``solver.neighbours``, radius
+  support h + skin, rebuilt once a particle has moved skin/2) are used.
+* **Who moves.** Fluid closer than ``band`` (default R) to a wall face and wall
+  particles closer than R - dx; everything else is frozen (Negi's frozen
+  container; here the interior fluid lattice, the outermost wall layer and every
+  particle within R + 2 dx of a permeable patch, whose markers and buffers stay on
+  the lattice they were built on). Frozen particles complete every moving
+  particle's kernel support, so no free surface drives the packing.
+* **Surface layer (Negi & Ramachandran 2021, boundary particles).** The lattice
+  points closer than dx to a wall face, on either side (a slab of thickness dx holds
+  one layer's worth of lattice points per area, dx^-2), are projected onto the
+  surface offset by dx/2 on their own side and afterwards only slide along it;
+  the other moving particles are kept at >= dx/2 from the surface (SPHinXsys
+  surface bounding). Where the volume is thinner than dx (nozzle walls of 0.1 mm
+  at dx = 0.2 mm) the offset is limited to the medial surface: along the ray from
+  the closest surface point, the largest offset s <= dx/2 at which that point is
+  still the closest (bisection), so a particle is never pushed through the
+  opposite face.
+* **No escapes by construction.** A particle's step is capped at half its
+  distance to the wall surface and the projection moves along the ray from the
+  closest surface point up to the medial surface, so no particle can cross a
+  wall face; its displacement from the lattice point is capped at 0.75 dx, so a
+  wall particle (start < R - dx from the surface) stays inside the shell (outer
+  surface >= R away). The exact inside tests at the end count what left its
+  volume anyway (``escaped``).
+* **Convergence.** Stop when the RMS displacement of the moving particles in one
+  iteration, after projection, is below ``tol`` dx (a few particles in corners
+  keep sliding along the surface, so the maximum is logged but not the criterion),
+  or after ``max_iter`` iterations.
+
+Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
+and mean) in the fluid interior (the frozen lattice within 3h beyond the band,
+the only interior the packing can disturb), in the fluid within R of the wall and
+in the first wall layer;
+zero-order residual h |sum_j V_j grad W_ij|; distance of the first wall and fluid
+layers to the CAD surface relative to dx/2 (``surface_dist_minus_half_dx_rms``,
+all particles; ``..._rms_thick`` without the particles on a medial surface of a
+wall thinner than dx); the particles that left their volume (exact inside tests).
 
 References
 ----------
-Dauch, Braun, Wieth, Chaussonnet, Keller, Koch, Bauer (2017), Computation of
-liquid and gaseous flows in complex geometries using SPH (CAD2SPH packing);
+Dauch, Okraschevski, Keller, Braun, Wieth, Chaussonnet, Koch, Bauer (2017),
+Preprocessing workflow for the initialization of SPH predictions based on
+arbitrary CAD models, 12th SPHERIC Workshop (CAD2SPH packing of the wall volume);
+Colagrossi, Bouscasse, Antuono & Marrone (2012), Comput. Phys. Commun. 183, 1641;
+Negi & Ramachandran (2021), Algorithms for uniform particle initialization in
+domains with complex boundaries, Comput. Phys. Commun. 265, 108008;
 Zhu, Zhang & Adams (2021), CAD-compatible body-fitted particle generator,
-J. Comput. Phys.; Negi & Ramachandran (2021), Comput. Phys. Commun.;
+J. Comput. Phys. 426, 109916 (SPHinXsys level-set relaxation, surface bounding);
 validation-data.md sections 0.1 and 3.5 (targets).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -48,11 +83,19 @@ from solver.kernels import get_kernel
 from solver.neighbours import Box, build_neighbour_list, estimate_capacity
 from solver.particles import Kind, ParticleSet
 
-from .inside import TriGrid, closest, contains_binned
+from .inside import TriGrid, closest, closest_on_triangle, contains_binned
 from .patches import PatchedMesh
 
+#: largest step of one iteration, in dx (and at most half the distance to the wall)
+STEP_CAP = 0.05
+#: largest displacement from the lattice point, in dx (keeps wall particles in the shell)
+DISP_CAP = 0.75
 
-def _make_sums(kernel):
+
+@functools.lru_cache(maxsize=None)
+def _sums_for(name: str):
+    """Compiled kernel sum Gamma_i and gradient sum_j V grad_i W_ij of the particles idx."""
+    kernel = get_kernel(name)
     w, dw = kernel.w, kernel.dw
 
     @nb.njit(cache=False, parallel=True)
@@ -92,6 +135,81 @@ def lattice_kernel_sum(kernel, h: float, dx: float) -> float:
     return float(dx**3 * sum(kernel.w(float(ri), h, norm) for ri in r))
 
 
+@nb.njit(cache=True)
+def _candidates(tri, lo, cell, nb3, start, items, pts, cutoff, count_only, cnt, out):
+    """Per point, the triangles of its bin closer than ``cutoff`` (CSR: counts, items)."""
+    n = 0
+    for q in range(pts.shape[0]):
+        p = pts[q]
+        cid = 0
+        ok = True
+        for k in range(3):
+            ck = int((p[k] - lo[k]) / cell)
+            if ck < 0 or ck >= nb3[k]:
+                ok = False
+                break
+            cid = cid * nb3[k] + ck
+        m = 0
+        if ok:
+            for s in range(start[cid], start[cid + 1]):
+                t = items[s]
+                c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
+                if ((p - c) ** 2).sum() < cutoff * cutoff:
+                    if not count_only:
+                        out[n] = t
+                    n += 1
+                    m += 1
+        cnt[q] = m
+    return n
+
+
+@nb.njit(cache=True, parallel=True)
+def _closest_listed(tri, start, items, rows, pts, dmax, out_d, out_t, out_c):
+    """:func:`pipeline.geometry.inside.closest` of point q over candidate row rows[q]."""
+    for q in nb.prange(pts.shape[0]):
+        p = pts[q]
+        best = dmax
+        bt = -1
+        bc = np.zeros(3)
+        for s in range(start[rows[q]], start[rows[q] + 1]):
+            t = items[s]
+            c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
+            d = math.sqrt(((p - c) ** 2).sum())
+            if d < best:
+                best, bt = d, t
+                bc = c
+        out_d[q] = best
+        out_t[q] = bt
+        out_c[q] = bc
+
+
+class _NearFaces:
+    """The wall faces within ``cutoff`` of each moving particle's lattice point: a
+    point within ``cutoff - dmax`` of that lattice point gets its exact distance (up
+    to ``dmax``) from this short list instead of a bin of the whole surface."""
+
+    def __init__(self, tri: np.ndarray, x0: np.ndarray, cutoff: float, cell: float):
+        grid = TriGrid(tri, cell=cell, reach=cutoff)
+        x0 = np.ascontiguousarray(x0, np.float64)
+        cnt = np.empty(len(x0), np.int64)
+        args = (grid.tri, grid.lo, grid.cell, grid.n, grid.start, grid.items, x0, cutoff)
+        n = _candidates(*args, True, cnt, np.empty(0, np.int64))
+        self.items = np.empty(n, np.int64)
+        _candidates(*args, False, cnt, self.items)
+        self.start = np.concatenate([[0], np.cumsum(cnt)])
+        self.tri = grid.tri
+
+    def closest(self, rows, pts, dmax):
+        """Distance (capped at dmax), triangle (-1 beyond) and closest point of the
+        points ``pts``, point q searched in the list of moving particle rows[q]."""
+        pts = np.ascontiguousarray(pts, np.float64)
+        d = np.empty(len(pts))
+        t = np.empty(len(pts), np.int64)
+        c = np.empty((len(pts), 3))
+        _closest_listed(self.tri, self.start, self.items, np.ascontiguousarray(rows, np.int64), pts, dmax, d, t, c)
+        return d, t, c
+
+
 @dataclass
 class PackReport:
     before: dict
@@ -100,67 +218,158 @@ class PackReport:
     n_support: int
     iterations: int
     converged: bool
+    criterion: str = ""
     residual_history: list = field(default_factory=list)
     wall_s: float = 0.0
 
 
 class _Problem:
-    """The packing sub-problem: support particles near the walls, which of them move."""
+    """The packing sub-problem: support particles near the walls, which of them move,
+    which form the surface layer, and the wall-surface queries."""
 
     def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel):
         self.dx, self.h, self.R = dx, h, R
         self.kernel = kernel
-        walls = fluid.submesh(fluid.wall_groups())
-        self.wall_normals = walls.face_normals()
-        reach = band + kernel.support * h + dx
-        self.reach = reach
-        sel_grid = TriGrid(walls.triangles, cell=max(reach / 3, dx), reach=reach)
-        d, t, _ = closest(sel_grid, ps.x, reach)
-        del sel_grid
-        # the bounding step only needs faces within dx (particles move <= 0.1 dx per step)
+        self.walls = fluid.submesh(fluid.wall_groups())
+        self.wall_normals = self.walls.face_normals()
+        # support: the movers' neighbours (band + 3h + skin) and, for the metrics, the
+        # complete supports of the frozen fluid ring within 3h beyond the band ("interior")
+        self.reach = band + 2 * kernel.support * h + dx
+        grid = TriGrid(self.walls.triangles, cell=max(self.reach / 3, dx), reach=self.reach)
+        d, t, _ = closest(grid, ps.x, self.reach)
+        del grid
+        # the bounding step only needs faces within 2 dx (steps are <= STEP_CAP dx)
         self.near = 2.0 * dx
-        self.grid = TriGrid(walls.triangles, cell=dx, reach=self.near)
-        self.metric_grid = TriGrid(walls.triangles, cell=max(reach / 3, dx), reach=reach)
-        cand = (ps.kind != Kind.MARKER) & (t >= 0)
         perm = fluid.submesh(fluid.permeable_groups())
         near_perm = np.zeros(ps.n, bool)
         if len(perm.faces):
             pg = TriGrid(perm.triangles, cell=max((R + 2 * dx) / 3, dx), reach=R + 2 * dx)
-            dp, tp, _ = closest(pg, ps.x, R + 2 * dx)
-            near_perm = tp >= 0
-        self.sup = np.flatnonzero(cand)
+            near_perm = closest(pg, ps.x, R + 2 * dx)[1] >= 0
+        self.sup = np.flatnonzero((ps.kind != Kind.MARKER) & (t >= 0))
         k = ps.kind[self.sup]
         ds = d[self.sup]
-        fl = k == Kind.FLUID
-        wl = k == Kind.WALL
-        self.side = np.where(fl, -1.0, 1.0)
-        # fluid within the band moves; of the wall only the first layer (d < 1.5 dx) moves,
-        # kept in [dx/2, 1.5 dx] so the deeper wall layers stay a complete lattice
-        self.movable = ((fl & (ds < band)) | (wl & (ds < 1.5 * dx))) & ~near_perm[self.sup]
+        self.d0 = ds
+        fl, wl = k == Kind.FLUID, k == Kind.WALL
         self.fluid_mask, self.wall_mask = fl, wl
         self.near_perm = near_perm[self.sup]
+        self.side = np.where(fl, -1.0, 1.0)      # along the face normal (out of the fluid)
+        self.movable = ((fl & (ds < band)) | (wl & (ds < R - dx))) & ~self.near_perm
+        self.layer = self.movable & (ds < dx)
+        self.thin = np.zeros(len(self.sup), bool)
+        self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
+        self.projected, self.ray = np.empty(0, np.int64), np.empty((0, 3))   # last projection
+        # ``bound`` asks for distances up to 2 dx at points within DISP_CAP dx of the
+        # lattice point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
+        mov = np.flatnonzero(self.movable)
+        self.faces = _NearFaces(self.walls.triangles, ps.x[self.sup[mov]], (DISP_CAP + 2.25) * dx, dx)
 
-    def distances(self, x):
-        """Distance to the nearest wall face, capped at dx (t = -1 beyond)."""
-        return closest(self.grid, x, self.near)
+    def neighbours(self, x, radius):
+        box = Box.make(x.min(0) - 1e-9, x.max(0) + 1e-9, [False] * 3)
+        return build_neighbour_list(x, box, radius, estimate_capacity(3, radius, self.dx))
 
-    def far_distances(self, x):
-        return closest(self.metric_grid, x, self.reach)
+    def bound(self, x, mov, x0):
+        """Surface bounding of the moving particles ``mov`` (indices into the support):
+        the displacement from the lattice point ``x0`` is capped at DISP_CAP dx, the
+        layer is put at offset dx/2 and the others at >= dx/2, both limited to the
+        medial surface (see the module docstring). Returns a lower bound of the
+        distance to the wall surface of every moving particle (capped at 2 dx): exact
+        for the layer and wherever it was recomputed; elsewhere the last exact distance
+        minus the distance moved since, so that particles far from the wall are not
+        queried every iteration."""
+        dx = self.dx
+        disp = x[mov] - x0[mov]
+        n = np.linalg.norm(disp, axis=1)
+        over = n > DISP_CAP * dx
+        if over.any():
+            x[mov[over]] = x0[mov[over]] + disp[over] * (DISP_CAP * dx / n[over])[:, None]
+        p = x[mov]
+        if self._xchk is None:
+            self._dchk, self._xchk = np.zeros(len(mov)), p.copy()
+            d = np.zeros(len(mov))
+            rows = np.arange(len(mov))
+        else:
+            d = self._dchk - np.linalg.norm(p - self._xchk, axis=1)
+            rows = np.flatnonzero(self.layer[mov] | (d < 0.6 * dx))
+        dr, t, c = self.faces.closest(rows, p[rows], self.near)
+        d[rows] = dr
+        self._dchk[rows], self._xchk[rows] = dr, p[rows]
+        fix = (t >= 0) & (self.layer[mov[rows]] | (dr < 0.5 * dx))
+        self.projected, self.ray = rows[fix], np.empty((0, 3))
+        if not fix.any():
+            return d
+        f = rows[fix]
+        df, cf, tf = dr[fix], c[fix], t[fix]
+        u = (p[f] - cf) / np.maximum(df, 1e-300)[:, None]
+        # on the surface (within round-off) the direction is the face normal, own side
+        flat = df < 1e-9 * dx
+        u[flat] = self.wall_normals[tf[flat]] * self.side[mov[f[flat]], None]
+        s = np.full(len(f), 0.5 * dx)
+        s_lo = np.minimum(df, s)
+        dq = self.faces.closest(f, cf + s[:, None] * u, self.near)[0]
+        medial = dq < s * (1.0 - 1e-7)
+        if medial.any():         # bisection for the medial offset on [current distance, dx/2]
+            m = np.flatnonzero(medial)
+            lo, hi = s_lo[m], s[m]
+            for _ in range(4):            # to (dx/2) / 16; lo is always a valid point
+                mid = 0.5 * (lo + hi)
+                dm = self.faces.closest(f[m], cf[m] + mid[:, None] * u[m], self.near)[0]
+                good = dm >= mid * (1.0 - 1e-7)
+                lo = np.where(good, mid, lo)
+                hi = np.where(good, hi, mid)
+            s[m] = lo
+        q = cf + s[:, None] * u
+        if medial.any():
+            q[m], s[m], medial[m] = self._wedge(f[m], cf[m], u[m], lo, hi)
+        self.thin[mov[f]] = medial
+        self.ray = u
+        x[mov[f]] = q
+        d[f] = s
+        self._dchk[f], self._xchk[f] = s, q
+        return d
+
+    def _wedge(self, rows, c, u, lo, hi):
+        """From the medial point c + lo u, move along the bisector of the two nearest
+        faces towards the offset dx/2 where they form a wedge (normals < 120 deg apart:
+        a concave corner, not a wall thinner than dx). Each sub-step is shorter than
+        the current distance to the surface, so no face is crossed."""
+        dx = self.dx
+        q = c + lo[:, None] * u
+        _, _, cb = self.faces.closest(rows, c + hi[:, None] * u, self.near)
+        ub = c + hi[:, None] * u - cb
+        ub /= np.maximum(np.linalg.norm(ub, axis=1), 1e-300)[:, None]
+        b = u + ub
+        cos = 0.5 * np.linalg.norm(b, axis=1)
+        wedge = cos > 0.5
+        b[wedge] /= (2.0 * cos[wedge])[:, None]
+        dist = lo.copy()
+        rem = np.where(wedge, (0.5 * dx - lo) / np.maximum(cos, 1e-300), 0.0)
+        for _ in range(3):
+            go = np.flatnonzero(rem > 1e-6 * dx)
+            if not len(go):
+                break
+            step = np.minimum(rem[go], 0.9 * dist[go])
+            q[go] += step[:, None] * b[go]
+            rem[go] -= step
+            dist[go] = self.faces.closest(rows[go], q[go], self.near)[0]
+        return q, np.minimum(dist, 0.5 * dx), dist < 0.5 * dx * (1.0 - 1e-3)
 
 
-def _metrics(prob: _Problem, x, sums, gamma0) -> dict:
+def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
+    """Quality figures (module docstring) at positions ``x``; ``nl`` is a neighbour
+    list of ``x`` with radius >= the kernel support."""
     dx, h, R = prob.dx, prob.h, prob.R
-    box = Box.make(x.min(0) - 1e-9, x.max(0) + 1e-9, [False] * 3)
     radius = prob.kernel.support * h
-    nl = build_neighbour_list(x, box, radius, estimate_capacity(3, radius, dx))
-    d, t, c = prob.far_distances(x)
-    # evaluate only where the support is complete: away from the band's outer edge
+    d = prob.d0.copy()                      # frozen particles have not moved
+    dm = prob.faces.closest(np.arange(len(mov)), x[mov], prob.near)[0]
+    # movers farther than 2 dx from the wall: the lattice distance (they moved < dx)
+    d[mov] = np.where(dm < prob.near, dm, d[mov])
+    # evaluate only where the support is complete: away from the support's outer edge
     full = (d < prob.reach - radius - dx) & ~prob.near_perm
-    idx = np.flatnonzero(full & ((prob.fluid_mask & (d < prob.reach - radius - dx)) |
-                                 (prob.wall_mask & (d < dx))))
+    idx = np.flatnonzero(full & (prob.fluid_mask | (prob.wall_mask & (d < dx))))
     gam = np.empty(len(idx))
     grad = np.empty((len(idx), 3))
-    sums(x, idx.astype(np.int64), nl.nbr, nl.count, h, prob.kernel.norm(3, h), dx**3, gam, grad)
+    _sums_for(prob.kernel.name)(x, idx.astype(np.int64), nl.nbr, nl.count, h, prob.kernel.norm(3, h),
+                                dx**3, gam, grad)
     dev = gam / gamma0 - 1.0
     res = h * np.linalg.norm(grad, axis=1)
     di = d[idx]
@@ -170,7 +379,7 @@ def _metrics(prob: _Problem, x, sums, gamma0) -> dict:
     for name, sel in groups.items():
         if sel.any():
             out[name] = {"n": int(sel.sum()), "kernel_sum_dev_max": float(np.abs(dev[sel]).max()),
-                         "kernel_sum_dev_rms": float(np.sqrt((dev[sel] ** 2).mean())),
+                         "kernel_sum_dev_rms": float(np.sqrt((dev[sel] ** 2).mean())), "kernel_sum_dev_mean": float(dev[sel].mean()),
                          "residual_rms": float(np.sqrt((res[sel] ** 2).mean()))}
     # distance of the first layers to the CAD surface, relative to dx/2
     m = ~prob.near_perm
@@ -178,96 +387,106 @@ def _metrics(prob: _Problem, x, sums, gamma0) -> dict:
         sel = m & mask & (d < dx)
         if sel.any():
             e = (d[sel] - 0.5 * dx) / dx
-            out.setdefault(name, {}).update({"n_layer": int(sel.sum()),
-                                             "surface_dist_minus_half_dx_rms": float(np.sqrt((e**2).mean())),
-                                             "surface_dist_min": float(d[sel].min() / dx)})
+            thick = ~prob.thin[sel]
+            out.setdefault(name, {}).update({
+                "n_layer": int(sel.sum()), "n_thin": int((~thick).sum()),
+                "surface_dist_minus_half_dx_rms": float(np.sqrt((e**2).mean())),
+                "surface_dist_minus_half_dx_rms_thick": float(np.sqrt((e[thick] ** 2).mean())) if thick.any() else 0.0,
+                "surface_dist_min": float(d[sel].min() / dx)})
+    # particles outside their volume (exact inside tests): fluid in the fluid, wall in the shell
+    xm = x[mov]
+    fl = prob.fluid_mask[mov]
+    in_fluid = contains_binned(fluid_tri, xm)
+    in_shell = contains_binned(shell_tri, xm[~fl])
+    out["escaped"] = {"fluid": int((fl & ~in_fluid).sum()),
+                      "wall": int((in_fluid[~fl] | ~in_shell).sum())}
     return out
 
 
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
-         kernel: str = "quintic", band: float | None = None, alpha: float = 0.2, max_iter: int = 200,
-         tol: float = 1e-3, skin: float | None = None, perturb: float = 0.0, seed: int = 0,
-         log=None) -> tuple[ParticleSet, PackReport]:
+         kernel: str = "quintic", band: float | None = None, alpha: float = 0.2, momentum: float = 0.7,
+         max_iter: int = 300, tol: float = 1e-3, skin: float | None = None, perturb: float = 0.0,
+         seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
-    new ParticleSet and the report. Deterministic for a given ``seed``."""
+    new ParticleSet (moved wall particles get their nearest wall patch and normal
+    again) and the report. Deterministic for a given ``seed``."""
     t0 = time.perf_counter()
     kern = get_kernel(kernel)
     band = R if band is None else band
     skin = 1.0 * dx if skin is None else skin
     prob = _Problem(ps, fluid, dx, h, R, band, kern)
-    sums = _make_sums(kern)
+    sums = _sums_for(kern.name)
     gamma0 = lattice_kernel_sum(kern, h, dx)
-    x = ps.x[prob.sup].copy()
+    x0 = ps.x[prob.sup].copy()
+    x = x0.copy()
     mov = np.flatnonzero(prob.movable)
-    if perturb > 0:  # optional seeded jitter of the moving particles (tests)
+    if perturb > 0:
+        # optional seeded jitter of the moving particles (tests), at most half the
+        # distance to the wall so that it cannot carry a particle out of its volume
         rng = np.random.default_rng(seed)
-        x[mov] += rng.uniform(-perturb, perturb, size=(len(mov), 3)) * dx
-        _bound(prob, x, mov)
-    before = _metrics(prob, x, sums, gamma0)
+        jit = rng.uniform(-perturb, perturb, size=(len(mov), 3)) * dx
+        lim = 0.5 * prob.d0[mov] / np.maximum(np.linalg.norm(jit, axis=1), 1e-300)
+        x[mov] += jit * np.minimum(1.0, lim)[:, None]
     radius = kern.support * h + skin
     norm = kern.norm(3, h)
-    x_ref = x.copy()
-    nl = None
+    nl, x_ref = prob.neighbours(x, radius), x.copy()
+    before = _metrics(prob, x, nl, gamma0, fluid.triangles, shell_tri, mov)
+    d = prob.bound(x, mov, x0)
+    u = np.zeros((len(mov), 3))
+    gam = np.empty(len(mov))
+    grad = np.empty((len(mov), 3))
     hist = []
     converged = False
     it = 0
-    gam = np.empty(len(mov))
-    grad = np.empty((len(mov), 3))
     for it in range(1, max_iter + 1):
-        if nl is None or np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
-            box = Box.make(x.min(0) - 1e-9, x.max(0) + 1e-9, [False] * 3)
-            nl = build_neighbour_list(x, box, radius, estimate_capacity(3, radius, dx))
-            x_ref = x.copy()
-        sums(x, mov.astype(np.int64), nl.nbr, nl.count, h, norm, dx**3, gam, grad)
-        step = -alpha * h * h * grad
-        mag = np.linalg.norm(step, axis=1)
-        cap = 0.05 * dx
-        step *= np.minimum(1.0, cap / np.maximum(mag, 1e-300))[:, None]
-        x[mov] += step
-        _bound(prob, x, mov)
-        move = float(np.max(np.linalg.norm(step, axis=1)) / dx) if len(mov) else 0.0
-        hist.append({"it": it, "max_step_dx": move, "residual_rms": float(h * np.sqrt((grad**2).sum(1).mean()))})
-        if log and (it % 20 == 0 or it == 1):
-            log(f"pack it {it}: max step {move:.2e} dx, residual {hist[-1]['residual_rms']:.3e}")
+        if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
+            nl, x_ref = prob.neighbours(x, radius), x.copy()
+        sums(x, mov, nl.nbr, nl.count, h, norm, dx**3, gam, grad)
+        u = momentum * u - alpha * h * h * grad
+        # step cap: STEP_CAP dx and half the distance to the wall (no face can be crossed)
+        lim = np.minimum(STEP_CAP * dx, 0.5 * d)
+        mag = np.linalg.norm(u, axis=1)
+        u *= np.minimum(1.0, lim / np.maximum(mag, 1e-300))[:, None]
+        old = x[mov]
+        x[mov] = old + u
+        d = prob.bound(x, mov, x0)
+        # the projection removes the velocity along the surface normal; its own jump is
+        # not carried into the next step (that would feed limit cycles with the momentum)
+        f, n = prob.projected, prob.ray
+        u[f] -= np.einsum("ij,ij->i", u[f], n)[:, None] * n
+        step = np.linalg.norm(x[mov] - old, axis=1) / dx if len(mov) else np.zeros(1)
+        move = float(np.sqrt((step**2).mean()))
+        hist.append({"it": it, "rms_step_dx": move, "max_step_dx": float(step.max()),
+                     "residual_rms": float(h * np.sqrt((grad**2).sum(1).mean()))})
+        if log and (it % 25 == 0 or it == 1):
+            log(f"pack it {it}: step rms {move:.2e} dx, max {step.max():.2e} dx, "
+                f"residual {hist[-1]['residual_rms']:.3e}")
         if move < tol:
             converged = True
             break
-    after = _metrics(prob, x, sums, gamma0)
+    if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
+        nl = prob.neighbours(x, radius)
+    after = _metrics(prob, x, nl, gamma0, fluid.triangles, shell_tri, mov)
     out = ps.take(np.arange(ps.n))
     out.x[prob.sup] = x
-    # escapes: exact inside tests of every moved particle
-    fl = prob.fluid_mask[mov]
-    xm = x[mov]
-    in_fluid = contains_binned(fluid.triangles, xm)
-    in_shell = contains_binned(shell_tri, xm)
-    esc_f = int((fl & ~in_fluid).sum())
-    esc_w = int((~fl & (in_fluid | ~in_shell)).sum())
-    after["escaped"] = {"fluid": esc_f, "wall": esc_w}
-    before["escaped"] = {"fluid": 0, "wall": 0}
-    rep = PackReport(before, after, len(mov), len(prob.sup), it, converged, hist,
+    _retag_walls(prob, out, x, mov)
+    rep = PackReport(before, after, len(mov), len(prob.sup), it, converged,
+                     f"RMS displacement per iteration < {tol:g} dx (max_iter {max_iter})", hist,
                      time.perf_counter() - t0)
     return out, rep
 
 
-def _bound(prob: _Problem, x, mov):
-    """Surface bounding: keep each moving particle >= dx/2 on its own side of the
-    nearest wall face (projection along the face-to-particle direction)."""
-    xm = x[mov]
-    d, t, c = prob.distances(xm)
-    side = prob.side[mov]
+def _retag_walls(prob: _Problem, ps: ParticleSet, x, mov):
+    """Nearest wall patch and unit normal into the fluid (lattice.py's convention)
+    of the moved wall particles at their new positions (those within 2 dx of the
+    wall; the deeper ones moved less than dx and keep the lattice's)."""
+    rows = np.flatnonzero(prob.wall_mask[mov])
+    if not len(rows) or "normal" not in ps.extra:
+        return
+    _, t, c = prob.faces.closest(rows, x[mov[rows]], prob.near)
     ok = t >= 0
-    n = np.zeros_like(xm)
-    n[ok] = prob.wall_normals[t[ok]]
-    rel = xm - c
-    s = np.einsum("ij,ij->i", rel, n)
-    wrong = ok & (np.sign(s) != side)
-    near = ok & (d < 0.5 * prob.dx)
-    far = ok & (side > 0) & (d > 1.5 * prob.dx)
-    fix = wrong | near | far
-    if fix.any():
-        u = rel[fix] / np.maximum(d[fix, None], 1e-300)
-        u[wrong[fix]] = (n[fix] * side[fix, None])[wrong[fix]]
-        u[np.einsum("ij,ij->i", u, n[fix]) * side[fix] < 0] *= -1
-        target = np.where(far[fix], 1.5, 0.5) * prob.dx
-        xm[fix] = c[fix] + target[:, None] * u
-        x[mov] = xm
+    idx = prob.sup[mov[rows[ok]]]
+    n = c[ok] - ps.x[idx]
+    ps.extra["normal"][idx] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    if "group" in ps.extra:
+        ps.extra["group"][idx] = prob.walls.group[t[ok]]

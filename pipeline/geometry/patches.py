@@ -70,6 +70,25 @@ class PatchedMesh:
     def permeable_groups(self) -> list[int]:
         return [i + 1 for i, n in enumerate(self.names) if self.roles.get(n) in PERMEABLE]
 
+    def patch_plane(self, g: int) -> dict:
+        """Plane of a planar patch: area-weighted centroid, inward unit normal (into the
+        fluid), area, and about the centroid the radii of its boundary loops: r_out the
+        largest, r_in the smallest where the boundary has an inner loop (an annulus),
+        else 0 (a disc)."""
+        sel = self.group == g
+        tri, a = self.triangles[sel], self.areas()[sel]
+        n = (self.face_normals()[sel] * a[:, None]).sum(0)
+        n /= np.linalg.norm(n)
+        centre = (tri.mean(1) * a[:, None]).sum(0) / a.sum()
+        f = self.faces[sel]
+        e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+        edges, count = np.unique(e, axis=0, return_counts=True)
+        rel = self.vertices[np.unique(edges[count == 1])] - centre  # boundary-loop vertices
+        rel -= np.outer(rel @ n, n)
+        r = np.linalg.norm(rel, axis=1)
+        return {"normal": (-n).tolist(), "centre": centre.tolist(), "area": float(a.sum()),
+                "r_in": float(r.min()) if r.min() < 0.99 * r.max() else 0.0, "r_out": float(r.max())}
+
     def submesh(self, groups) -> "PatchedMesh":
         keep = np.isin(self.group, list(groups))
         return PatchedMesh(self.vertices, self.faces[keep], self.group[keep], self.names, self.roles)

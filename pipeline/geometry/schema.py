@@ -71,6 +71,11 @@ class Nozzle(_Strict):
     splitter_length: Length = Field(2.0e-3, gt=0, description="[chosen] length of the swirl splitter (rod of radius stage1_r_in "
                                     "from the inlet plane, blunt end; Table 1 gives no splitter at the exit) [m]")
 
+    liquid_extension: Length = Field(0.0, ge=0, description="[chosen] the liquid region (initial liquid) continues "
+                                     "this far beyond the liquid-duct exit into the cavity, as an annular sheet "
+                                     "of the exit radii: an initial condition that saves the time the liquid "
+                                     "needs to reach the lip; 0: the duct only [m]")
+
     @property
     def nozzle_length(self) -> float:
         return self.inlet_length + self.converge_length + self.exit_length
@@ -98,6 +103,8 @@ class Nozzle(_Strict):
             raise ValueError("exit_length must be shorter than lip_radius (the lip is a circular arc)")
         if self.splitter_length > self.nozzle_length:
             raise ValueError("splitter_length exceeds the nozzle length")
+        if self.liquid_extension >= self.cavity_length:
+            raise ValueError("liquid_extension must be shorter than the cavity")
         if self.stage2_exit_r_out + t >= self.cavity_diameter / 2:
             raise ValueError("the nozzle does not fit into the cavity")
         return self

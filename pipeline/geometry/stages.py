@@ -157,6 +157,19 @@ def phase_spec(scene, fluid_stl):
     return PhaseSpec(gas, regions, rho0)
 
 
+def patch_table(mesh: PatchedMesh) -> list[dict]:
+    """Name, role and group of every patch, and the plane of each permeable one
+    (PatchedMesh.patch_plane). The solve stage places the scene's inlets and outlets
+    from this (pipeline.permeable)."""
+    out = []
+    for i, name in enumerate(mesh.names):
+        row = {"name": name, "role": mesh.roles.get(name, "wall_noslip"), "group": i + 1}
+        if row["role"] in ("inlet", "outlet") and np.any(mesh.group == i + 1):
+            row.update(mesh.patch_plane(i + 1))
+        out.append(row)
+    return out
+
+
 def lattice_stage(scene, fluid_stl, shell_stl, out_h5) -> dict:
     from .lattice import build_lattice
     from .preview import particles_png
@@ -166,7 +179,7 @@ def lattice_stage(scene, fluid_stl, shell_stl, out_h5) -> dict:
     res = build_lattice(mesh, _tri_file(shell_stl), scene.dx, R, phase_spec(scene, fluid_stl))
     ps = res.particles
     write_snapshot(out_h5, ps, time=0.0, step=0, dx=scene.dx, extra_fields=("group", "normal"),
-                   scene_yaml=scene.to_yaml())
+                   scene_yaml=scene.to_yaml(), attrs={"patches": patch_table(mesh)})
     out = Path(out_h5)
     particles_png(out.with_suffix(".png"), ps.x, ps.kind, ps.phase, ps.extra["group"], scene.dx,
                   title=f"{scene.name}: lattice dx = {scene.dx:.4g} m")
@@ -179,7 +192,7 @@ def lattice_stage(scene, fluid_stl, shell_stl, out_h5) -> dict:
     return man
 
 
-def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=200, tol=1e-3, seed=0) -> dict:
+def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=1e-3, seed=0) -> dict:
     from .packing import pack
     from .preview import particles_png
     t0 = time.perf_counter()
@@ -188,12 +201,13 @@ def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=200, tol=
     out_ps, rep = pack(ps, mesh, _tri_file(shell_stl), dx=scene.dx, h=scene.h, R=_R(scene),
                        kernel=scene.kernel, max_iter=max_iter, tol=tol, seed=seed, log=print)
     write_snapshot(out_h5, out_ps, time=0.0, step=0, dx=scene.dx, extra_fields=("group", "normal"),
-                   scene_yaml=scene.to_yaml())
+                   scene_yaml=scene.to_yaml(), attrs={"patches": patch_table(mesh)})
     out = Path(out_h5)
     particles_png(out.with_suffix(".png"), out_ps.x, out_ps.kind, out_ps.phase, out_ps.extra["group"],
                   scene.dx, title=f"{scene.name}: packed, {rep.iterations} iterations")
     man = _manifest([in_h5, fluid_stl, shell_stl], [out_h5, out.with_suffix(".png")], t0,
                     before=rep.before, after=rep.after, n_moving=rep.n_moving, n_support=rep.n_support,
-                    iterations=rep.iterations, converged=rep.converged, residual_history=rep.residual_history)
+                    iterations=rep.iterations, converged=rep.converged, criterion=rep.criterion,
+                    pack_s=round(rep.wall_s, 3), residual_history=rep.residual_history)
     write_json_atomic(out.with_suffix(".json"), man)
     return man

@@ -7,8 +7,8 @@ def add_arguments(p):
     p.add_argument("--fluid", required=True, help="fluid STL (the CAD surface constraint)")
     p.add_argument("--shell", required=True, help="wall shell STL (escape check)")
     p.add_argument("--out", required=True, help="packed particle file (.h5); report beside it (.json)")
-    p.add_argument("--max-iter", type=int, default=200)
-    p.add_argument("--tol", type=float, default=1e-3, help="stop when max displacement per step < tol dx")
+    p.add_argument("--max-iter", type=int, default=300)
+    p.add_argument("--tol", type=float, default=1e-3, help="stop when the RMS displacement per iteration < tol dx")
     p.add_argument("--seed", type=int, default=0)
 
 

@@ -95,16 +95,85 @@ def test_lattice_file_roundtrip(lattice, tmp_path):
     assert back.extra["normal"].shape == (ps.n, 3)
 
 
-def test_packing_improves_surface_alias_no_escape(pipe, shell, lattice):
+def _pack(pipe, shell, lattice, **kw):
     from pipeline.geometry.packing import pack
     (sv, sf), _, _ = shell
-    out1, rep = pack(lattice.particles, pipe, sv[sf], dx=DX, h=DX, R=R, max_iter=60)
+    return pack(lattice.particles, pipe, sv[sf], dx=DX, h=DX, R=R, **kw)
+
+
+@pytest.fixture(scope="module")
+def packed(pipe, shell, lattice):
+    return _pack(pipe, shell, lattice, max_iter=300)
+
+
+def test_packing_removes_surface_alias_no_escape(packed):
+    out, rep = packed
+    b, a = rep.before, rep.after
+    assert b["escaped"] == a["escaped"] == {"fluid": 0, "wall": 0}
+    assert rep.converged and rep.iterations < 300
+    for layer in ("first_wall_layer", "first_fluid_layer"):
+        # the lattice staircase: first layers spread over (0, dx) from the CAD wall
+        assert b[layer]["surface_dist_minus_half_dx_rms"] > 0.2
+        # packed: on the surface offset by dx/2 (target: RMS < 0.05 dx, validation-data 3.5)
+        assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.05
+        assert a[layer]["surface_dist_min"] >= 0.5 - 1e-6
+    # the lattice (fluid + wall lattices are one lattice) has the exact kernel sum; the
+    # packed layers cost a few 1e-2 at h = dx (measured max 1.7e-2 in the frozen ring
+    # beyond the band, 1.9e-2 near-wall fluid, 2.5e-2 wall layer)
+    assert b["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-9
+    assert a["interior"]["kernel_sum_dev_max"] < 2.5e-2
+    assert a["near_wall_fluid"]["kernel_sum_dev_max"] < 3e-2
+    assert a["first_wall_layer"]["kernel_sum_dev_max"] < 4e-2
+    assert a["near_wall_fluid"]["residual_rms"] < 1e-2
+
+
+def test_packing_wall_normals_follow_moved_particles(packed, lattice):
+    out, _ = packed
+    w = out.kind == Kind.WALL
+    n = out.extra["normal"][w]
+    moved = np.linalg.norm(out.x[w] - lattice.particles.x[w], axis=1) > 0
+    assert moved.any()
+    inside_tube = (out.x[w, 2] > 0.6e-3) & (out.x[w, 2] < 1.4e-3) & moved
+    radial = -out.x[w][inside_tube, :2] / np.hypot(out.x[w][inside_tube, 0], out.x[w][inside_tube, 1])[:, None]
+    assert np.all(np.einsum("ij,ij->i", n[inside_tube, :2], radial) > 0.9)
+    assert np.allclose(np.linalg.norm(n[inside_tube], axis=1), 1.0)
+
+
+@pytest.mark.slow
+def test_packing_deterministic_and_improves_perturbed_start(pipe, shell, lattice):
+    # a seeded jitter of 0.2 dx: kernel-sum spread and residual fall, nothing escapes
+    p1, r1 = _pack(pipe, shell, lattice, max_iter=80, perturb=0.2, seed=1)
+    p2, _ = _pack(pipe, shell, lattice, max_iter=80, perturb=0.2, seed=1)
+    p3, _ = _pack(pipe, shell, lattice, max_iter=1, perturb=0.2, seed=2)
+    assert np.array_equal(p1.x, p2.x) and not np.array_equal(p1.x, p3.x)
+    b, a = r1.before, r1.after
+    assert a["escaped"] == {"fluid": 0, "wall": 0}
+    for g in ("near_wall_fluid", "first_wall_layer"):
+        assert a[g]["kernel_sum_dev_max"] < 0.5 * b[g]["kernel_sum_dev_max"]
+    # (the pinned wall layer keeps the normal part of its residual: the constraint force)
+    assert a["near_wall_fluid"]["residual_rms"] < 0.5 * b["near_wall_fluid"]["residual_rms"]
+
+
+@pytest.mark.slow
+def test_packing_nozzle_coarse_no_escape(tmp_path):
+    """The parametric nozzle at dx = 0.4 mm: walls of 0.1 mm, thinner than dx, put
+    their wall particles on the medial surface; nothing leaves its volume."""
+    from pipeline.geometry.cad import build_nozzle
+    from pipeline.geometry.packing import pack
+    from pipeline.geometry.patches import read_patched_stl
+    from pipeline.geometry.repair import repair
+    from pipeline.geometry.schema import Nozzle
+    dx = 4e-4
+    build_nozzle(Nozzle(), tmp_path, mesh_size=1e-3, mesh_curvature=16)
+    mesh, _ = repair(read_patched_stl(tmp_path / "fluid.stl"), dx=dx)
+    (sv, sf), _, _ = build_shell(mesh, 3 * dx)
+    lat = build_lattice(mesh, sv[sf], dx, 3 * dx, PhaseSpec(0, [], [1.0]))
+    out, rep = pack(lat.particles, mesh, sv[sf], dx=dx, h=dx, R=3 * dx, max_iter=100)
     b, a = rep.before, rep.after
     assert a["escaped"] == {"fluid": 0, "wall": 0}
+    assert a["first_wall_layer"]["n_thin"] > 0
     for layer in ("first_wall_layer", "first_fluid_layer"):
-        assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.75 * b[layer]["surface_dist_minus_half_dx_rms"]
-        assert a[layer]["surface_dist_min"] >= 0.5 - 1e-9      # nobody closer than dx/2 to the CAD wall
-    assert a["near_wall_fluid"]["kernel_sum_dev_max"] < 5e-2
-    # deterministic
-    out2, rep2 = pack(lattice.particles, pipe, sv[sf], dx=DX, h=DX, R=R, max_iter=60)
-    assert np.array_equal(out1.x, out2.x)
+        assert a[layer]["surface_dist_minus_half_dx_rms_thick"] < 0.05
+        assert b[layer]["surface_dist_minus_half_dx_rms"] > 0.2
+    out2, _ = pack(lat.particles, mesh, sv[sf], dx=dx, h=dx, R=3 * dx, max_iter=100)
+    assert np.array_equal(out.x, out2.x)

@@ -42,3 +42,17 @@ def test_user_stl_pipeline(tmp_path):
     assert (tmp_path / "lat" / "particles.png").stat().st_size > 1000
     rep = json.loads((tmp_path / "lat" / "particles.json").read_text())
     assert set(rep["outputs"]) == {str(tmp_path / "lat" / "particles.h5"), str(tmp_path / "lat" / "particles.png")}
+    # pack: same snapshot layout (group, normal) in, out; escapes counted in the manifest
+    from pipeline.geometry.stages import pack_stage
+    from solver.io import read_snapshot
+    man = pack_stage(scene, tmp_path / "lat" / "particles.h5", tmp_path / "rep" / "fluid.stl",
+                     tmp_path / "off" / "shell.stl", tmp_path / "pack" / "packed.h5", max_iter=20)
+    assert man["after"]["escaped"] == {"fluid": 0, "wall": 0}
+    assert man["iterations"] <= 20 and "RMS displacement" in man["criterion"]
+    a = man["after"]["first_wall_layer"]["surface_dist_minus_half_dx_rms"]
+    assert a < man["before"]["first_wall_layer"]["surface_dist_minus_half_dx_rms"]
+    lat_ps, _ = read_snapshot(tmp_path / "lat" / "particles.h5")
+    ps, _ = read_snapshot(tmp_path / "pack" / "packed.h5")
+    assert ps.n == lat_ps.n and np.array_equal(ps.id, lat_ps.id) and np.array_equal(ps.kind, lat_ps.kind)
+    assert ps.extra["normal"].shape == (ps.n, 3) and ps.extra["group"].shape == (ps.n,)
+    assert json.loads((tmp_path / "pack" / "packed.json").read_text())["converged"] == man["converged"]
