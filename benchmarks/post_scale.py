@@ -34,7 +34,6 @@ def main():
 
     dx = 1.0
     side = int(round(a.n ** (1 / 3)))
-    g = np.arange(side, dtype=np.float64)
 
     def make(nside, split):
         gg = np.arange(nside, dtype=np.float64)

@@ -31,6 +31,9 @@ STAGES: dict[str, tuple[str, str]] = {
     "spectra": ("pipeline.stages.spectra_cmd", "cross-spectral densities of probes and spray slices"),
     "ftle": ("pipeline.stages.ftle_cmd", "finite-time Lyapunov exponent from particle ids (eq 11)"),
     "nondim": ("pipeline.stages.nondim_cmd", "non-dimensional numbers (eqs 13-16, Table 3)"),
+    "estimate": ("pipeline.stages.estimate_cmd", "particles, steps (eq 9), memory and core-hours of a scene"),
+    "report": ("pipeline.stages.report_cmd", "one HTML + Markdown page of a pipeline run"),
+    "check": ("pipeline.stages.check_cmd", "content checks of a finished pipeline run (CI)"),
 }
 
 

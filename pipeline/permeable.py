@@ -26,7 +26,9 @@ def patch_configs(scene: Scene) -> tuple[PermeablePatch, ...]:
             name=b.name, kind=0 if b.type == "inlet" else 1, axis=k, sign=1 if b.normal[k] > 0 else -1,
             position=b.position, phase=iphase, region_lo=tuple(b.region.lo), region_hi=tuple(b.region.hi),
             pressure=0.0 if b.pressure is None else b.pressure,
-            damping_time=b.damping_time or 20.0 * R / c))
+            damping_time=b.damping_time or 20.0 * R / c,
+            centre=None if b.r_out is None else tuple(b.centre or [0.0] * scene.dim),
+            r_in=b.r_in, r_out=b.r_out, ramp=None if b.velocity is None else b.velocity.ramp))
     return tuple(out)
 
 
@@ -133,3 +135,108 @@ def permeable_particles(scene: Scene, first_id: int, mass_of) -> ParticleSet | N
     for p in parts[1:]:
         out.append(p)
     return out
+
+
+def resolve_boundaries(scene: Scene, patches: list[dict], source: str) -> Scene:
+    """The scene with every boundary's plane (axis, position, normal, region, centre,
+    r_in, r_out) taken from the patch of the same name in a particle file of
+    `airblast lattice` / `airblast pack` (``patches``: its patch table). Each
+    permeable patch of the file needs a scene entry and vice versa."""
+    by_name = {p["name"]: p for p in patches}
+    listed = {b.name for b in scene.boundaries}
+    for p in patches:
+        if p["role"] in ("inlet", "outlet") and p["name"] not in listed:
+            raise SceneError(f"{source}: permeable patch {p['name']!r} ({p['role']}) has no entry in the "
+                             "scene's boundaries; add one with its name, type and velocity or pressure")
+    rows = []
+    for b in scene.boundaries:
+        row = b.model_dump()
+        rows.append(row)
+        if b.axis is not None and b.position is not None and b.normal is not None and b.region is not None:
+            continue
+        where = f"boundaries patch {b.name!r}"
+        p = by_name.get(b.name)
+        if p is None or p["role"] not in ("inlet", "outlet"):
+            known = [q["name"] for q in patches if q["role"] in ("inlet", "outlet")]
+            raise SceneError(f"{where}: {source} has no permeable patch of this name (it has {known})")
+        if p["role"] != b.type:
+            raise SceneError(f"{where}: type {b.type!r}, but the geometry's patch is an {p['role']}")
+        n = np.asarray(p["normal"], float)
+        k = int(np.argmax(np.abs(n)))
+        if abs(abs(n[k]) - 1.0) > 1e-6:
+            raise SceneError(f"{where}: the patch normal {n.round(4).tolist()} is not a coordinate axis; "
+                             "the solver's permeable patches are axis-aligned planes")
+        centre = np.asarray(p["centre"], float)
+        r_in, r_out = p["r_in"], p["r_out"]
+        lo, hi = centre - r_out, centre + r_out
+        lo[k] = hi[k] = centre[k]
+        normal = [0.0] * scene.dim
+        normal[k] = float(np.sign(n[k]))
+        row.update(axis="xyz"[k], position=float(centre[k]), normal=normal,
+                   region={"lo": lo.tolist(), "hi": hi.tolist()}, centre=centre.tolist(),
+                   r_in=r_in, r_out=r_out)
+    data = scene.model_dump(mode="json")
+    data["boundaries"] = rows
+    try:
+        return Scene.model_validate(data)
+    except ValueError as e:
+        raise SceneError(f"{source}: the scene's boundaries placed from the geometry's patches: {e}") from e
+
+
+def lattice_to_solver(scene: Scene, ps: ParticleSet, patches: list[dict], mass_of) -> ParticleSet:
+    """Turn a particle file of `airblast lattice` / `airblast pack` (kinds and patch
+    ``group`` per particle) into the solver's permeable-boundary layout: each marker
+    and buffer gets its patch index, each buffer the id of its marker (the nearest in
+    the plane), markers and buffers the imposed inlet velocity (eq 12 profiles) or the
+    outlet pressure; masses follow ``mass_of(phase, rho)`` (the lattice's for the
+    scene's density scheme). ``scene`` has resolved boundaries (:func:`resolve_boundaries`)."""
+    from scipy.spatial import cKDTree
+
+    dim = scene.dim
+    name_of = {p["group"]: p["name"] for p in patches}
+    index = {b.name: i for i, b in enumerate(scene.boundaries)}
+    group = ps.extra["group"]
+    n = ps.n
+    patch = np.full(n, -1, np.int16)
+    marker_id = np.full(n, -1, np.int64)
+    u_imp = np.zeros((n, dim))
+    p_ref = np.zeros(n)
+    normal = np.zeros((n, dim))
+    perm = (ps.kind == Kind.MARKER) | (ps.kind == Kind.BUFFER)
+    for g in np.unique(group[perm]):
+        b = scene.boundaries[index[name_of[int(g)]]]
+        ip = index[b.name]
+        k = "xyz".index(b.axis)
+        rows = np.flatnonzero(perm & (group == g))
+        mk = rows[ps.kind[rows] == Kind.MARKER]
+        bf = rows[ps.kind[rows] == Kind.BUFFER]
+        patch[rows] = ip
+        normal[rows] = b.normal
+        iphase = scene.phase_index(b.phase)
+        ps.phase[rows] = iphase
+        if b.type == "inlet":
+            u_imp[mk] = inlet_velocity(b, ps.x[mk], dim)
+        _, q = cKDTree(np.delete(ps.x[mk], k, axis=1)).query(np.delete(ps.x[bf], k, axis=1))
+        marker_id[bf] = ps.id[mk[q]]
+        u_imp[bf] = u_imp[mk[q]]
+        p_ref[rows] = b.pressure if b.type == "outlet" else scene.phases[iphase].p_back
+    # a wall particle takes the phase of the nearest fluid, as in a box lattice: its
+    # Adami state (terms.walls) inverts that phase's EOS, and a gas-phase wall would push
+    # liquid with p / rho_gas^2, rho_l / rho_g times too hard
+    wall = np.flatnonzero(ps.kind == Kind.WALL)
+    fluid = np.flatnonzero(ps.kind == Kind.FLUID)
+    if wall.size and fluid.size:
+        _, q = cKDTree(ps.x[fluid]).query(ps.x[wall])
+        ps.phase[wall] = ps.phase[fluid[q]]
+    ps.rho[:] = np.asarray([p.rho0 for p in scene.phases])[ps.phase]
+    ps.m[:] = mass_of(ps.phase, ps.rho)
+    ps.vol[:] = ps.m / ps.rho
+    ps.p[perm] = p_ref[perm]
+    start = np.array([1.0 if b.velocity is None or b.velocity.ramp is None else 0.0 for b in scene.boundaries])
+    scale = np.where(patch >= 0, start[np.maximum(patch, 0)], 0.0)  # a ramped inlet starts at rest
+    ps.v[:] = np.where(perm[:, None], u_imp * scale[:, None], 0.0)
+    ps.extra.update(patch=patch, marker_id=marker_id, normal=normal, u_imposed=u_imp,
+                    u_ref=ps.v.copy(), p_ref=p_ref,
+                    recycle=((ps.kind == Kind.BUFFER) & np.isin(patch, [index[b.name] for b in scene.boundaries
+                                                                        if b.type == "inlet"])).astype(np.int8))
+    return ps

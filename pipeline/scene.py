@@ -111,10 +111,12 @@ class Physics(Strict):
     surface_tension_pairs: list[PhasePair] = Field(
         default_factory=list, description="per phase-pair surface tension [N/m]; a pair not "
         "listed has max(sigma_a, sigma_b) of its phases")
-    interface_pressure: Literal["hu_adams", "eq5a"] = Field(
+    interface_pressure: Literal["hu_adams", "density_weighted", "eq5a"] = Field(
         "hu_adams", description="pressure force between particles of different phases: hu_adams "
-        "= the density-weighted (blended) inter-particle pressure of Hu & Adams 2006, eq 5a = "
-        "the paper's single-phase form everywhere")
+        "= -(p_a V_a^2 + p_b V_b^2) grad W of Hu & Adams 2006 (energy-consistent with the "
+        "summation density eq 3), density_weighted = the blended p~_ab of Adami, Hu & Adams "
+        "2010 (unstable with eq 3 under fast gas shear), eq5a = the paper's single-phase form "
+        "everywhere")
     gravity: list[Acceleration] | None = Field(None, description="body acceleration vector [m/s^2], null = off")
     gravity_ramp: Time | None = Field(None, gt=0, description="switch gravity on smoothly over this time "
                                       "(Adami 2012 / PySPH hydrostatic tank) [s]; null: at once")
@@ -172,6 +174,8 @@ class InletVelocity(Strict):
     swirl: float = Field(0.0, ge=-5, le=5, description="swirl number S_w of eq 12 (3D; < 0 counter-rotates)")
     boundary_layer: Length | None = Field(None, gt=0, description="swirl boundary-layer thickness "
                                           "(default: 10 % of the gap) [m]")
+    ramp: Time | None = Field(None, gt=0, description="switch the inlet velocity on smoothly over "
+                              "this time (solver.ramps; from fluid at rest) [s]; null: at once")
 
 
 class Permeable(Strict):
@@ -179,10 +183,12 @@ class Permeable(Strict):
 
     name: str = Field(description="patch name (used in messages and mass balance)")
     type: Literal["inlet", "outlet"]
-    axis: Literal["x", "y", "z"] = Field(description="the plane is axis = position")
-    position: Length = Field(description="plane position [m]")
-    normal: list[float] = Field(description="unit marker normal, pointing into the domain")
-    region: "Box" = Field(description="box bounding the patch face (its extent along axis is ignored)")
+    # the plane: given here, or (scenes with a geometry block) taken from the patch of the
+    # same name in the particle file of `airblast lattice` (pipeline.permeable.resolve_boundaries)
+    axis: Literal["x", "y", "z"] | None = Field(None, description="the plane is axis = position")
+    position: Length | None = Field(None, description="plane position [m]")
+    normal: list[float] | None = Field(None, description="unit marker normal, pointing into the domain")
+    region: "Box | None" = Field(None, description="box bounding the patch face (its extent along axis is ignored)")
     centre: list[Length] | None = Field(None, description="3D: a point on the axis of a circular or "
                                         "annular face (the patch normal is the axis) [m]")
     r_in: Length = Field(0.0, ge=0, description="3D: inner radius of an annular face (0: a disc) [m]")
@@ -264,6 +270,25 @@ class Initial(Strict):
     seed: int = Field(0, description="seed of the perturbation")
 
 
+class Post(Strict):
+    """Parameters of the post-processing stages run by the Snakemake DAG (pipeline/post;
+    the paper's section 3 and Figs 17-26)."""
+
+    axis: str = Field("z:0,0", description="nozzle axis and its centre in the other two axes, e.g. z:0,0")
+    r_bins: str = Field(description="LO:HI:N radial bins of the spray and breakup maps [m]")
+    z_bins: str = Field(description="LO:HI:N axial bins of the spray and breakup maps [m]")
+    momentum_z: list[Length] = Field(min_length=2, max_length=2,
+                                     description="first and last slice of the momentum fluxes [m]")
+    momentum_spacing: Length = Field(gt=0, description="slice spacing of the momentum fluxes [m] (paper: 1 mm)")
+    ftle_t0: Time = Field(ge=0, description="start of the forward FTLE window [s]")
+    ftle_window: Time = Field(gt=0, description="FTLE integration time [s]")
+    ftle_offset: Length = Field(0.0, description="position of the FTLE plane along its normal (y) [m]")
+    spectra_df: float = Field(gt=0, description="frequency spacing of the spectra by zero padding [Hz]")
+    min_diameter: float = Field(2.0, gt=0, description="droplets below this diameter in dx are dismissed (paper: 2)")
+    average_first: int = Field(0, ge=0, description="first step of the time averages")
+    u_ref: Velocity | None = Field(None, gt=0, description="bulk velocity of u'/U [m/s]")
+
+
 class Scene(Strict):
     name: str = Field(description="scene name (used for output names)")
     dim: Literal[2, 3] = Field(description="spatial dimension")
@@ -278,6 +303,7 @@ class Scene(Strict):
     initial: Initial = Field(default_factory=Initial)
     boundaries: list[Permeable] = Field(default_factory=list, description="inlets and outlets")
     geometry: Geometry | None = Field(None, description="nozzle CAD or user STL/STEP for the preprocessing stages")
+    post: Post | None = Field(None, description="post-processing parameters of the Snakemake DAG")
 
     @field_validator("phases")
     @classmethod
@@ -311,8 +337,14 @@ class Scene(Strict):
             if w.velocity is not None and len(w.velocity) != d:
                 raise ValueError(f"initial.walls {w.side}: velocity needs {d} entries")
         for b in self.boundaries:
-            k = "xyz".index(b.axis)
             where = f"boundaries patch {b.name!r}"
+            missing = [f for f in ("axis", "position", "normal", "region") if getattr(b, f) is None]
+            if missing and self.geometry is None:
+                raise ValueError(f"{where}: give {', '.join(missing)} (or a geometry block, whose "
+                                 "patch of this name then defines the plane)")
+            if missing:
+                continue  # placed from the particle file (pipeline.permeable.resolve_boundaries)
+            k = "xyz".index(b.axis)
             if k >= d or len(b.normal) != d:
                 raise ValueError(f"{where}: axis/normal do not fit dim = {d}")
             if abs(abs(b.normal[k]) - 1.0) > 1e-12 or any(abs(b.normal[j]) > 1e-12 for j in range(d) if j != k):
@@ -364,6 +396,9 @@ class Scene(Strict):
             for f in ("axis", "along"):
                 if getattr(r, f, 0) >= d:
                     raise ValueError(f"{key}.{f}: axis {getattr(r, f)} does not exist in {d}D")
+        if self.post is not None and self.post.ftle_t0 + self.post.ftle_window > self.time.t_end * (1 + 1e-9):
+            raise ValueError(f"post.ftle_t0 + post.ftle_window ({self.post.ftle_t0 + self.post.ftle_window:g} s) "
+                             f"exceeds time.t_end ({self.time.t_end:g} s)")
         if self.time.output_interval > self.time.t_end:
             raise ValueError("time.output_interval exceeds time.t_end")
         return self

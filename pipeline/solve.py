@@ -2,23 +2,27 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from solver.config import PhaseTable, ShiftingParams, SolverConfig
-from solver.io import read_snapshot
+from solver.io import read_snapshot, write_json_atomic
 from solver.kernels import get_kernel
 from solver.neighbours import Box
+from solver.parallel.comm import world
 from solver.particles import Kind, ParticleSet
 from solver.run import RunStats, run
 
-from .permeable import patch_configs, permeable_particles
+from .permeable import lattice_to_solver, patch_configs, permeable_particles, resolve_boundaries
 from .scene import Scene, SceneError, load_scene
 
 
-def solver_config(scene: Scene) -> SolverConfig:
+def solver_config(scene: Scene, patches: list[dict] | None = None) -> SolverConfig:
+    """``patches``: the patch table of a geometry particle file (its wall patches'
+    roles give the per-group slip flags)."""
     sh = scene.physics.shifting
     t = scene.time
     return SolverConfig(
@@ -36,11 +40,32 @@ def solver_config(scene: Scene) -> SolverConfig:
         C=(t.C1, t.C2, t.C3, t.C4), dt_fixed=t.dt_fixed, dt_collapse=t.dt_collapse,
         checkpoint_every=scene.output.checkpoint_every, keep_checkpoints=scene.output.keep_checkpoints,
         sort_every=scene.output.sort_every, output_fields=tuple(scene.output.fields),
-        wall_slip=tuple(w.slip for w in scene.initial.walls)
-        + ((scene.initial.pipe.slip,) if scene.initial.pipe is not None else ()),
+        wall_slip=_wall_slip(scene, patches),
         permeable=patch_configs(scene),
         probes=tuple(tuple(pt) for pt in scene.output.probes), probe_every=scene.output.probe_every,
     )
+
+
+def _wall_slip(scene: Scene, patches: list[dict] | None) -> tuple[bool, ...]:
+    """Slip flag per wall ``group``: box sides then the pipe, or a geometry's patches
+    (group = patch id; wall_slip patches slip, wall_noslip ones do not)."""
+    if patches:
+        slip = [False] * (max(p["group"] for p in patches) + 1)
+        for p in patches:
+            slip[p["group"]] = p["role"] == "wall_slip"
+        return tuple(slip)
+    return tuple(w.slip for w in scene.initial.walls) + \
+        ((scene.initial.pipe.slip,) if scene.initial.pipe is not None else ())
+
+
+def mass_function(scene: Scene):
+    """m(phase, rho) of a lattice particle: rho dx^d (continuity), or rho over the
+    lattice kernel sum so that eq 3 gives rho on the lattice (summation)."""
+    dx, d = scene.dx, scene.dim
+    if scene.physics.density == "continuity":
+        return lambda iph, r: r * dx**d
+    ksum = lattice_kernel_sum(d, scene.h, dx, scene.kernel)
+    return lambda iph, r: r / ksum
 
 
 def lattice_kernel_sum(dim: int, h: float, dx: float, kernel: str = "quintic") -> float:
@@ -222,9 +247,7 @@ def box_lattice(scene: Scene) -> ParticleSet:
     if dp is not None:  # invert eq 7 for the density that carries p_back + dp
         dp = np.where(fluid, dp, 0.0)
         rho = rho0 * (1.0 + gamma * dp / (rho0 * c**2)) ** (1.0 / gamma)
-    ksum = lattice_kernel_sum(scene.dim, scene.h, dx, scene.kernel)
-    mass_of = (lambda iph, r: r * dx**scene.dim) if scene.physics.density == "continuity" else \
-        (lambda iph, r: r / ksum)
+    mass_of = mass_function(scene)
     m = mass_of(iphase, rho)
     v = _initial_velocity(scene, x)
     for r, inside in zip(ini.regions, region_masks(scene, x)):
@@ -248,22 +271,64 @@ def box_lattice(scene: Scene) -> ParticleSet:
 
 
 def initial_particles(scene: Scene, scene_path: Path | None = None) -> ParticleSet:
+    return prepare(scene, scene_path)[1]
+
+
+def prepare(scene: Scene, scene_path: Path | None = None) -> tuple[Scene, ParticleSet, list | None]:
+    """The scene (boundaries placed, for a geometry particle file), its initial particles
+    and the file's patch table (None for a box lattice or a plain particle file)."""
     if scene.initial.fill == "box":
-        return box_lattice(scene)
+        return scene, box_lattice(scene), None
     path = Path(scene.initial.path)
     if not path.is_absolute() and scene_path is not None:
         path = scene_path.parent / path
     if not path.exists():
         raise SceneError(f"key 'initial.path': particle file {path} does not exist")
-    ps, _ = read_snapshot(path)
-    return ps
+    ps, attrs = read_snapshot(path)
+    if ps.dim != scene.dim:
+        raise SceneError(f"{path}: {ps.dim}D particles for a dim = {scene.dim} scene")
+    lo, hi = np.asarray(scene.domain.lo), np.asarray(scene.domain.hi)
+    out = ~np.all((ps.x >= lo) & (ps.x <= hi), axis=1)
+    if out.any():
+        raise SceneError(f"key 'domain': {int(out.sum())} particles of {path} lie outside the domain box "
+                         f"(particles span {ps.x.min(0).tolist()} .. {ps.x.max(0).tolist()} m); enlarge domain.lo/hi")
+    if "patches" not in attrs:
+        return scene, ps, None
+    patches = json.loads(attrs["patches"])
+    scene = resolve_boundaries(scene, patches, str(path))
+    return scene, lattice_to_solver(scene, ps, patches, mass_function(scene)), patches
 
 
 def solve(scene_path, out, *, restart: bool = False, overrides: dict | None = None,
           progress: bool = True, max_steps: int | None = None) -> RunStats:
     scene_path = Path(scene_path)
     scene = load_scene(scene_path, overrides)
-    cfg = solver_config(scene)
-    ps = None if restart else initial_particles(scene, scene_path)
-    return run(cfg, ps, out, restart=restart, scene_yaml=scene.to_yaml(), progress=progress,
-               max_steps=max_steps)
+    # also on restart: a geometry particle file places the boundaries
+    scene, ps, patches = prepare(scene, scene_path)
+    cfg = solver_config(scene, patches)
+    stats = run(cfg, None if restart else ps, out, restart=restart, scene_yaml=scene.to_yaml(),
+                progress=progress, max_steps=max_steps)
+    if world().rank == 0:  # under mpiexec every rank returns here; rank 0 wrote the files
+        write_json_atomic(Path(out) / "solve.json", run_summary(out, stats, scene))
+    return stats
+
+
+def run_summary(rundir, stats: RunStats, scene: Scene) -> dict:
+    """Figures of a finished run (RUNDIR/solve.json): speed, and the fluid mass balance
+    per phase from the first and last snapshot and the mass through each patch:
+    m_end - m_0 - sum(inflow - outflow) should be round-off (particles are only
+    converted, created and deleted at permeable patches)."""
+    snaps = sorted((Path(rundir) / "snapshots").glob("snap_*.h5"))
+    (p0, _), (p1, a1) = read_snapshot(snaps[0]), read_snapshot(snaps[-1])
+    flux = json.loads(a1.get("boundary_mass", "{}"))
+    fluid_mass = lambda ps: {ph.name: float(ps.m[(ps.kind == Kind.FLUID) & (ps.phase == k)].sum())
+                             for k, ph in enumerate(scene.phases)}
+    m0, m1 = fluid_mass(p0), fluid_mass(p1)
+    net = float(sum(flux.values()))
+    imbalance = sum(m1.values()) - sum(m0.values()) - net
+    return {"scene": scene.name, "n_particles": stats.n_particles, "n_steps": stats.n_steps,
+            "wall_s": stats.wall_s, "particle_steps_per_s": stats.particle_steps_per_s,
+            "pairs_per_s": stats.pairs_per_s, "t_end": float(a1["time"]), "snapshots": len(snaps),
+            "fluid_mass_start": m0, "fluid_mass_end": m1, "boundary_mass": flux,
+            "mass_imbalance": imbalance,
+            "mass_imbalance_rel": imbalance / max(sum(m0.values()), 1e-300)}

@@ -154,6 +154,8 @@ def from_scene_file(path) -> tuple[dict, str | None]:
 
     or ``nozzle: {case: paper_L1}``. Returns (kwargs, paper case name or None)."""
     raw = yaml.safe_load(Path(path).read_text()) or {}
+    if "nozzle" not in raw:
+        return from_geometry_scene(path)
     noz = raw.get("nozzle")
     if noz is None:
         raise ValueError(f"{path}: no 'nozzle' block (give one, or use paper_L1 / paper_L2)")
@@ -166,6 +168,32 @@ def from_scene_file(path) -> tuple[dict, str | None]:
     L = noz["liquid"]
     return dict(stages=stages, liquid_r=(L.get("r_in"), float(L["r_out"])), U_l=float(L["U"]),
                 rho_g=gas.rho0, mu_g=gas.mu, rho_l=liq.rho0, mu_l=liq.mu, sigma=liq.sigma), None
+
+
+def from_geometry_scene(path) -> tuple[dict, str | None]:
+    """``nondim_numbers`` keywords of a pipeline scene (parametric nozzle + inlets): the
+    exit sections of the nozzle, exit bulk velocities from the inlets' by mass balance
+    (U_exit = U_inlet A_inlet / A_exit), swirl numbers of the inlets. A scene named
+    paper_L1 / paper_L2 is compared with Table 3."""
+    from pipeline.scene import load_scene
+    sc = load_scene(path)
+    nz, g = sc.geometry.nozzle, sc.geometry
+    inlet = {b.name: b for b in sc.boundaries if b.type == "inlet"}
+    for name in ("inlet_stage1", "inlet_stage2", "inlet_liquid"):
+        if name not in inlet:
+            raise ValueError(f"{path}: boundaries needs an entry {name!r} for the non-dimensional numbers")
+    exit_r = {"stage1": (None, nz.stage1_exit_r_out), "stage2": (nz.stage2_exit_r_in, nz.stage2_exit_r_out),
+              "liquid": (nz.liquid_exit_r_in, nz.liquid_exit_r_out)}
+    inlet_r = {"stage1": (nz.stage1_r_in, nz.stage1_r_out), "stage2": (nz.stage2_r_in, nz.stage2_r_out),
+               "liquid": (nz.liquid_r_in, nz.liquid_r_out)}
+    U = {k: inlet[f"inlet_{k}"].velocity.U * annulus_area(*inlet_r[k]) / annulus_area(*exit_r[k])
+         for k in exit_r}
+    stages = {k: Stage(exit_r[k][0], exit_r[k][1], U[k], inlet[f"inlet_{k}"].velocity.swirl)
+              for k in ("stage1", "stage2")}
+    gas = sc.phases[sc.phase_index(g.gas_phase)]
+    liq = sc.phases[sc.phase_index(g.liquid_phase) if g.liquid_phase else 1]
+    return dict(stages=stages, liquid_r=exit_r["liquid"], U_l=U["liquid"], rho_g=gas.rho0, mu_g=gas.mu,
+                rho_l=liq.rho0, mu_l=liq.mu, sigma=liq.sigma), (sc.name if sc.name in PAPER_CASES else None)
 
 
 def write_nondim(scene: str, out) -> dict:

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from pipeline.post.nondim import Stage, nondim_numbers, paper_case, write_nondim
+from pipeline.post.nondim import Stage, nondim_numbers, write_nondim
 
 
 @pytest.mark.parametrize("case,We_l,We_g", [("paper_L1", 19.39, 1037.7), ("paper_L2", 77.55, 4150.9)])
