@@ -12,6 +12,6 @@ boundaries:
   - {name: inlet_liquid, type: inlet, phase: gas, velocity: {profile: laminar, U: 0.947, ramp: 0.1 ms}}
   - {name: inlet_stage2, type: inlet, phase: gas, velocity: {profile: turbulent, U: 56.51, swirl: -1.0, ramp: 0.1 ms}}
   - {name: inlet_entrainment, type: inlet, phase: gas, velocity: {profile: uniform, U: 40.0, ramp: 0.1 ms}}
-  - {name: outlet, type: outlet, phase: gas, pressure: 0.0}   # 11 bar, as gauge: it sets rho_g = 13.2
+  - {name: outlet, type: outlet, phase: gas, pressure: 11 bar}   # section 5
 physics: {surface_tension: false}
 geometry: {liquid_phase: gas}

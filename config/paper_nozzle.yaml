@@ -12,9 +12,13 @@ domain:
   lo: [-6.6e-3, -6.6e-3, -6.5e-3]
   hi: [6.6e-3, 6.6e-3, 15.5e-3]
   periodic: [false, false, false]
+# Background pressure: the outlet's 11 bar (section 5), so pressures are absolute and stay
+# positive (no tensile instability; the tiny nozzle and the liquid-sheet case use 3e5 Pa,
+# about 2 rho_g U^2, since a large background stiffens the particle lattice against the
+# capillary pressure of droplets a few particles across).
 phases:
-  - {name: gas, preset: paper_gas}
-  - {name: liquid, preset: paper_liquid}
+  - {name: gas, preset: paper_gas, p_back: 11 bar}
+  - {name: liquid, preset: paper_liquid, p_back: 11 bar}
 physics:
   viscosity: true
   density: summation

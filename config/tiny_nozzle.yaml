@@ -18,9 +18,11 @@
 #   (5,000 steps) to leave the lip by itself.
 # - inlet velocities are ramped over 10 us (boundaries[*].velocity.ramp) from gas at
 #   rest, so the start is a flow acceleration instead of a 100 m/s impulse.
-# - the run is 60 us of physical time [13 ms]: the sheet leaves the lip and is
-#   stripped into droplets; no statistically steady state is reached (the paper
-#   averages over ~10 ms).
+# - the run is 40 us of physical time [13 ms], about 450 steps: the gas streams are
+#   established and shear the sheet, whose tip advances; no statistically steady state
+#   is reached (the paper averages over ~10 ms). This viscous sheet (Oh ~ 1) needs of
+#   the order of its viscous time rho_l h^2 / mu_l ~ 1 ms (10^4 steps) to break: the
+#   tiny run does not reach detachment (measured: 0 detached droplets to 57 us).
 name: tiny_nozzle
 dim: 3
 dx: 1.0e-4
@@ -42,7 +44,7 @@ physics:
   density: summation
   surface_tension: true
 time:
-  t_end: 6.0e-5
+  t_end: 4.0e-5
   output_interval: 2.0e-6
 output:
   checkpoint_every: 200
@@ -54,7 +56,7 @@ post:
   z_bins: "0:1.2e-3:6"
   momentum_z: [0.0, 1.2e-3]
   momentum_spacing: 0.3 mm
-  ftle_t0: 3.0e-5
+  ftle_t0: 2.0e-5
   ftle_window: 2.0e-5
   spectra_df: 2000.0
   u_ref: 100.0
@@ -63,6 +65,7 @@ geometry:
   gas_phase: gas
   liquid_phase: liquid
   mesh_size: 0.4 mm
+  pack_iterations: 40     # [chosen default 300]: 20 iterations took 42 s at this dx
   nozzle:
     stage1_r_in: 0.3 mm
     stage1_r_out: 0.8 mm

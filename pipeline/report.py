@@ -16,6 +16,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from scipy.signal import find_peaks
 
 from solver.io import write_text_atomic
 
@@ -32,17 +33,19 @@ def _json(path: Path) -> dict | None:
 
 
 def droplet_statistics(path: Path) -> dict:
-    """Detached droplets over all snapshots: count, D10, D32 (SMD, eq 17), D_max, and
-    the number per snapshot (first, last, max)."""
-    d, per = [], []
+    """Liquid structures per snapshot (attached and detached, min / max), and the detached
+    droplets over all snapshots: count, D10, D32 (SMD, eq 17), D_max, per snapshot."""
+    d, per, structures = [], [], []
     with h5py.File(path, "r") as h5:
         for name in sorted(k for k in h5.keys() if k.startswith("snap_")):
             g = h5[name]
             det = g["detached"][...].astype(bool)
             d.append(g["diameter"][...][det])
             per.append(int(det.sum()))
+            structures.append(int(det.size))
     d = np.concatenate(d) if d else np.zeros(0)
-    out = {"snapshots": len(per), "detached_total": int(d.size),
+    out = {"snapshots": len(per), "min_structures": min(structures, default=0),
+           "max_structures": max(structures, default=0), "detached_total": int(d.size),
            "per_snapshot_last": per[-1] if per else 0, "per_snapshot_max": max(per) if per else 0}
     if d.size:
         out.update(D10=float(d.mean()), D32=float((d**3).sum() / (d**2).sum()), D_max=float(d.max()),
@@ -65,17 +68,33 @@ def ftle_statistics(path: Path) -> dict:
             "std": float(lam.std())} if lam.size else {"n": 0}
 
 
+def probe_record_length(rundir: Path) -> float:
+    with h5py.File(Path(rundir) / "probes.h5", "r") as h5:
+        t = h5["time"][...]
+    return float(t[-1] - t[0])
+
+
 def spectra_statistics(path: Path) -> dict:
-    """Peak frequency and level of every auto-spectrum in the file."""
+    """Per probe spectrum (``probes/csd_i_j``: |CSD| over f): the largest level above
+    0 Hz and its frequency, and the strongest interior peak: a maximum at f >= 2 / T
+    (two periods in the probe record of length T, from the run directory beside
+    ``post/``) whose prominence is at least half its level, or None."""
     out = {}
+    T = probe_record_length(Path(path).parent.parent / "run")
     with h5py.File(path, "r") as h5:
         def visit(name, obj):
-            if isinstance(obj, h5py.Group) and "f" in obj and ("csd" in obj or "psd" in obj):
-                f = obj["f"][...]
-                s = np.abs(obj["csd" if "csd" in obj else "psd"][...])
-                if s.ndim == 1 and s.size > 1:
-                    k = int(np.argmax(s[1:])) + 1
-                    out[name] = {"f_peak": float(f[k]), "peak": float(s[k]), "median": float(np.median(s))}
+            if isinstance(obj, h5py.Group) and "f" in obj and "abs" in obj:
+                f, s = obj["f"][...], obj["abs"][...]
+                if s.ndim != 1 or s.size < 3:
+                    return
+                k = int(np.argmax(s[1:])) + 1
+                row = {"f_peak": float(f[k]), "peak": float(s[k]), "interior_peak_f": None}
+                i0 = int(np.searchsorted(f, 2.0 / T))
+                pk, props = find_peaks(s[i0:], prominence=0.0)
+                real = pk[props["prominences"] >= 0.5 * s[i0:][pk]]  # stands out by half its level
+                if real.size:
+                    row["interior_peak_f"] = float(f[i0 + real[np.argmax(s[i0:][real])]])
+                out[name] = row
         h5.visititems(visit)
     return out
 

@@ -165,6 +165,8 @@ class Geometry(_Strict):
     liquid_phase: str | None = Field(None, description="phase of the liquid duct (default: the second phase, if any)")
     mesh_size: Length = Field(1.0e-3, gt=0, description="[chosen] largest STL edge [m]")
     mesh_curvature: int = Field(20, ge=8, le=400, description="[chosen] STL edges per 2 pi of surface curvature")
+    pack_iterations: int = Field(300, ge=0, le=100000, description="[chosen] most packing iterations of "
+                                 "`airblast pack` (it stops earlier when converged); 0: no packing")
     wall_layers: float = Field(3.0, ge=1.0, le=6.0, description="wall shell thickness R in h (paper: R = 3h, the kernel support)")
 
     @model_validator(mode="after")

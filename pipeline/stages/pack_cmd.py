@@ -7,7 +7,8 @@ def add_arguments(p):
     p.add_argument("--fluid", required=True, help="fluid STL (the CAD surface constraint)")
     p.add_argument("--shell", required=True, help="wall shell STL (escape check)")
     p.add_argument("--out", required=True, help="packed particle file (.h5); report beside it (.json)")
-    p.add_argument("--max-iter", type=int, default=300)
+    p.add_argument("--max-iter", type=int, default=None,
+                   help="most iterations (default: the scene's geometry.pack_iterations, else 300)")
     p.add_argument("--tol", type=float, default=1e-3, help="stop when the RMS displacement per iteration < tol dx")
     p.add_argument("--seed", type=int, default=0)
 
@@ -15,8 +16,11 @@ def add_arguments(p):
 def run(args) -> int:
     from ..geometry.stages import pack_stage
     from ..scene import load_scene
-    man = pack_stage(load_scene(args.scene), args.input, args.fluid, args.shell, args.out,
-                     max_iter=args.max_iter, tol=args.tol, seed=args.seed)
+    scene = load_scene(args.scene)
+    max_iter = args.max_iter if args.max_iter is not None else \
+        (scene.geometry.pack_iterations if scene.geometry is not None else 300)
+    man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
+                     max_iter=max_iter, tol=args.tol, seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")
