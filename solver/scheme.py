@@ -257,9 +257,7 @@ class Scheme:
         if self.continuity:  # rho is integrated in time (see integrator); V = m / rho
             np.divide(ps.m, ps.rho, out=ps.vol)
         else:
-            self.density_pass(ps.x, ps.m, nl.nbr, nl.count, cfg.h, self.norm, box.length,
-                              box.periodic, ps.rho, ps.vol)
-            self.refresh_ghosts("density", (ps.rho, ps.vol))
+            self.summation_density(ps, nl)
         apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
         walls = ps.kind == Kind.WALL
         noslip = np.ones(ps.n, np.int8)
@@ -301,6 +299,16 @@ class Scheme:
         # pairs really evaluated: neighbour search candidates aside, density + force passes
         self.pairs_per_eval = (4 if self.surface_tension else 2) * nl.n_pairs
         return Evaluation(nl, limits, gradc, gradv)
+
+    def summation_density(self, ps: ParticleSet, nl: NeighbourList, count=None) -> None:
+        """Eq 3 into ``ps.rho``, ``ps.vol`` over the rows whose neighbours ``count``
+        lists (default all), then the ghost refresh (a distributed run overlaps the two,
+        solver.parallel.scheme)."""
+        box = self.cfg.box
+        self.density_pass(ps.x, ps.m, nl.nbr, nl.count if count is None else count, self.cfg.h,
+                          self.norm, box.length, box.periodic, ps.rho, ps.vol)
+        if count is None:
+            self.refresh_ghosts("density", (ps.rho, ps.vol))
 
     def owned_rows(self, ps: ParticleSet) -> int:
         """Rows that get neighbour lists: all here; a distributed run's owned rows (its

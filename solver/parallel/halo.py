@@ -42,6 +42,7 @@ class Halo:
             start += len(blk["id"])
         self.n_ghosts = start - self.n_owned
         self._keep: dict = {}  # send buffers of the refresh in flight
+        self._staged = None
 
     def attach(self, ps: ParticleSet, v_eval: np.ndarray) -> np.ndarray:
         """Append the ghosts to ``ps`` (rows n_owned:) and return v_eval extended."""
@@ -52,17 +53,39 @@ class Halo:
     def detach(self, ps: ParticleSet) -> None:
         resize_rows(ps, slice(0, self.n_owned), [])
 
-    def start_refresh(self, arrays) -> list:
+    @property
+    def boundary_rows(self) -> np.ndarray:
+        """Owned rows some other rank holds as ghosts (within R of its slab)."""
+        rows = list(self.send_rows.values())
+        return np.unique(np.concatenate(rows)) if rows else np.zeros(0, np.int64)
+
+    def start_refresh(self, arrays, staged: bool = False) -> list:
         """Post the update of the ghost rows of ``arrays`` (extended arrays, first axis
-        n_owned + n_ghosts) from their owners; returns the requests."""
+        n_owned + n_ghosts) from their owners; returns the requests. The send rows are
+        copied at posting, so the caller may overwrite them at once. ``staged``: receive
+        into separate buffers (the caller may write the ghost rows while the messages
+        travel), copied in by :meth:`finish_refresh`."""
         for a in arrays:
             if not a.flags.c_contiguous:
                 raise ValueError("halo refresh needs C-contiguous arrays (received in place)")
         sends = {q: [a[rows] for a in arrays] for q, rows in self.send_rows.items()}
-        recvs = {q: [a[sl] for a in arrays] for q, sl in self.recv_slices.items()}
+        if staged:
+            recvs = {q: [np.empty_like(a[sl]) for a in arrays] for q, sl in self.recv_slices.items()}
+        else:
+            recvs = {q: [a[sl] for a in arrays] for q, sl in self.recv_slices.items()}
         reqs = post(self.comm, sends, recvs)
         self._keep = sends  # send buffers must live until the requests complete
+        self._staged = (arrays, recvs) if staged else None
         return reqs
 
+    def finish_refresh(self, reqs) -> None:
+        wait(self.comm, reqs)
+        if self._staged is not None:
+            arrays, recvs = self._staged
+            for q, sl in self.recv_slices.items():
+                for a, buf in zip(arrays, recvs[q]):
+                    a[sl] = buf
+            self._staged = None
+
     def refresh(self, arrays) -> None:
-        wait(self.comm, self.start_refresh(arrays))
+        self.finish_refresh(self.start_refresh(arrays))

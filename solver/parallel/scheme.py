@@ -54,6 +54,28 @@ class DistributedScheme(Scheme):
         self.halo.refresh(arrays)
         self.halo_s += time.perf_counter() - t0
 
+    def summation_density(self, ps: ParticleSet, nl, count=None) -> None:
+        """Eq 3 with its ghost refresh overlapped with interior work: first the rows
+        other ranks need (boundary rows), post their refresh, then the interior rows
+        while the messages travel, then wait. Each pass writes every row, so the
+        boundary rows are kept aside and the ghosts received into separate buffers."""
+        h = self.halo
+        brows = h.boundary_rows
+        only_b = np.zeros_like(nl.count)
+        only_b[brows] = nl.count[brows]
+        super().summation_density(ps, nl, only_b)
+        rho_b, vol_b = ps.rho[brows], ps.vol[brows]
+        t0 = time.perf_counter()
+        reqs = h.start_refresh((ps.rho, ps.vol), staged=True)
+        self.halo_s += time.perf_counter() - t0
+        interior = nl.count.copy()
+        interior[brows] = 0
+        super().summation_density(ps, nl, interior)
+        ps.rho[brows], ps.vol[brows] = rho_b, vol_b
+        t0 = time.perf_counter()
+        h.finish_refresh(reqs)
+        self.halo_s += time.perf_counter() - t0
+
     def dt_limits(self, v, a, rho, phase, kind) -> np.ndarray:
         n = self.halo.n_owned  # ghost accelerations are partial sums: not a limit
         return self.comm.allreduce(super().dt_limits(v[:n], a[:n], rho[:n], phase[:n], kind[:n]), "min")
