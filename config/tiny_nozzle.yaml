@@ -23,6 +23,8 @@
 #   is reached (the paper averages over ~10 ms). This viscous sheet (Oh ~ 1) needs of
 #   the order of its viscous time rho_l h^2 / mu_l ~ 1 ms (10^4 steps) to break: the
 #   tiny run does not reach detachment (measured: 0 detached droplets to 57 us).
+#   Runs past about 60 us diverge where liquid enters the 2-dx wall between the liquid
+#   duct and stage 2 at the exit (65.8 us measured): see issue notes.
 name: tiny_nozzle
 dim: 3
 dx: 1.0e-4
