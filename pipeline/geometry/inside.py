@@ -222,6 +222,20 @@ def closest_on_triangle(p, a, b, c):
     return a + ab * (vb * den) + ac * (vc * den)
 
 
+@nb.njit(cache=True, inline="always")
+def closest_of_items(tri, items, s0, s1, p, best, bt, bc):
+    """The nearest of triangles items[s0:s1] to p if nearer than ``best``:
+    (distance, triangle, closest point), else the (best, bt, bc) given."""
+    for s in range(s0, s1):
+        t = items[s]
+        c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
+        d = math.sqrt(((p - c) ** 2).sum())
+        if d < best:
+            best, bt = d, t
+            bc = c
+    return best, bt, bc
+
+
 @nb.njit(cache=True, parallel=True)
 def _closest(tri, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
     for q in nb.prange(pts.shape[0]):
@@ -238,13 +252,7 @@ def _closest(tri, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
                 break
             cid = cid * nb3[k] + ck
         if ok:
-            for s in range(start[cid], start[cid + 1]):
-                t = items[s]
-                c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
-                d = math.sqrt(((p - c) ** 2).sum())
-                if d < best:
-                    best, bt = d, t
-                    bc = c
+            best, bt, bc = closest_of_items(tri, items, start[cid], start[cid + 1], p, best, bt, bc)
         out_d[q] = best
         out_t[q] = bt
         out_c[q] = bc

@@ -83,7 +83,7 @@ from solver.kernels import get_kernel
 from solver.neighbours import Box, build_neighbour_list, estimate_capacity
 from solver.particles import Kind, ParticleSet
 
-from .inside import TriGrid, closest, closest_on_triangle, contains_binned
+from .inside import TriGrid, closest, closest_of_items, closest_on_triangle, contains_binned
 from .patches import PatchedMesh
 
 #: largest step of one iteration, in dx (and at most half the distance to the wall)
@@ -167,17 +167,8 @@ def _candidates(tri, lo, cell, nb3, start, items, pts, cutoff, count_only, cnt, 
 def _closest_listed(tri, start, items, rows, pts, dmax, out_d, out_t, out_c):
     """:func:`pipeline.geometry.inside.closest` of point q over candidate row rows[q]."""
     for q in nb.prange(pts.shape[0]):
-        p = pts[q]
-        best = dmax
-        bt = -1
-        bc = np.zeros(3)
-        for s in range(start[rows[q]], start[rows[q] + 1]):
-            t = items[s]
-            c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
-            d = math.sqrt(((p - c) ** 2).sum())
-            if d < best:
-                best, bt = d, t
-                bc = c
+        best, bt, bc = closest_of_items(tri, items, start[rows[q]], start[rows[q] + 1], pts[q],
+                                        dmax, -1, np.zeros(3))
         out_d[q] = best
         out_t[q] = bt
         out_c[q] = bc
