@@ -70,17 +70,14 @@ def count_particles(scene, particles: str | None = None) -> dict:
 def fastest_speed(scene) -> float:
     """Largest expected |u|: each inlet's bulk velocity carried to the nozzle exit by
     mass balance, with its swirl (eq 12: u_theta ~ S_w U_z)."""
-    from .post.nondim import annulus_area
+    from .post.nondim import contraction
     u = 0.0
-    nz = scene.geometry.nozzle if scene.geometry is not None else None
-    contraction = {}
-    if nz is not None:
-        contraction = {"inlet_stage1": annulus_area(nz.stage1_r_in, nz.stage1_r_out) / annulus_area(None, nz.stage1_exit_r_out),
-                       "inlet_liquid": annulus_area(nz.liquid_r_in, nz.liquid_r_out) / annulus_area(nz.liquid_exit_r_in, nz.liquid_exit_r_out),
-                       "inlet_stage2": annulus_area(nz.stage2_r_in, nz.stage2_r_out) / annulus_area(nz.stage2_exit_r_in, nz.stage2_exit_r_out)}
+    ratio = {}
+    if scene.geometry is not None:
+        ratio = {f"inlet_{k}": f for k, f in contraction(scene.geometry.nozzle).items()}
     for b in scene.boundaries:
         if b.type == "inlet":
-            U = b.velocity.U * contraction.get(b.name, 1.0)
+            U = b.velocity.U * ratio.get(b.name, 1.0)
             u = max(u, U * math.sqrt(1.0 + b.velocity.swirl**2))
     return u
 

@@ -170,6 +170,22 @@ def from_scene_file(path) -> tuple[dict, str | None]:
                 rho_g=gas.rho0, mu_g=gas.mu, rho_l=liq.rho0, mu_l=liq.mu, sigma=liq.sigma), None
 
 
+def duct_radii(nz) -> tuple[dict, dict]:
+    """(inlet, exit) radii (r_in, r_out) of stage 1, the liquid duct and stage 2 of a
+    parametric nozzle (pipeline.geometry.schema.Nozzle); r_in None: a disc."""
+    exit_r = {"stage1": (None, nz.stage1_exit_r_out), "stage2": (nz.stage2_exit_r_in, nz.stage2_exit_r_out),
+              "liquid": (nz.liquid_exit_r_in, nz.liquid_exit_r_out)}
+    inlet_r = {"stage1": (nz.stage1_r_in, nz.stage1_r_out), "stage2": (nz.stage2_r_in, nz.stage2_r_out),
+               "liquid": (nz.liquid_r_in, nz.liquid_r_out)}
+    return inlet_r, exit_r
+
+
+def contraction(nz) -> dict[str, float]:
+    """A_inlet / A_exit of each duct: U_exit = U_inlet x this (mass balance)."""
+    inlet_r, exit_r = duct_radii(nz)
+    return {k: annulus_area(*inlet_r[k]) / annulus_area(*exit_r[k]) for k in exit_r}
+
+
 def from_geometry_scene(path) -> tuple[dict, str | None]:
     """``nondim_numbers`` keywords of a pipeline scene (parametric nozzle + inlets): the
     exit sections of the nozzle, exit bulk velocities from the inlets' by mass balance
@@ -182,12 +198,8 @@ def from_geometry_scene(path) -> tuple[dict, str | None]:
     for name in ("inlet_stage1", "inlet_stage2", "inlet_liquid"):
         if name not in inlet:
             raise ValueError(f"{path}: boundaries needs an entry {name!r} for the non-dimensional numbers")
-    exit_r = {"stage1": (None, nz.stage1_exit_r_out), "stage2": (nz.stage2_exit_r_in, nz.stage2_exit_r_out),
-              "liquid": (nz.liquid_exit_r_in, nz.liquid_exit_r_out)}
-    inlet_r = {"stage1": (nz.stage1_r_in, nz.stage1_r_out), "stage2": (nz.stage2_r_in, nz.stage2_r_out),
-               "liquid": (nz.liquid_r_in, nz.liquid_r_out)}
-    U = {k: inlet[f"inlet_{k}"].velocity.U * annulus_area(*inlet_r[k]) / annulus_area(*exit_r[k])
-         for k in exit_r}
+    _, exit_r = duct_radii(nz)
+    U = {k: inlet[f"inlet_{k}"].velocity.U * f for k, f in contraction(nz).items()}
     stages = {k: Stage(exit_r[k][0], exit_r[k][1], U[k], inlet[f"inlet_{k}"].velocity.swirl)
               for k in ("stage1", "stage2")}
     gas = sc.phases[sc.phase_index(g.gas_phase)]
