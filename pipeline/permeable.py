@@ -52,13 +52,19 @@ def inlet_velocity(b: Permeable, x: np.ndarray, dim: int) -> np.ndarray:
     uz = profiles.axial_profile(r, b.r_in, b.r_out, vel.profile, vel.U)
     u += np.outer(uz, n)
     if vel.swirl != 0.0:
-        delta = vel.boundary_layer or 0.1 * (b.r_out - b.r_in)
-        C = profiles.swirl_scale(vel.swirl, b.r_in, b.r_out, delta, vel.profile, vel.U)
-        ut = C * profiles.swirl_shape(r, b.r_in, b.r_out, delta)
+        ut = inlet_swirl(b, r)
         e_r = rel / np.maximum(r, 1e-300)[:, None]
         e_t = np.cross(n, e_r)
         u += ut[:, None] * e_t
     return u
+
+
+def inlet_swirl(b: Permeable, r: np.ndarray) -> np.ndarray:
+    """Circumferential velocity u_theta(r) of patch b's imposed swirl (3D annulus/pipe)."""
+    vel = b.velocity
+    delta = vel.boundary_layer or 0.1 * (b.r_out - b.r_in)
+    C = profiles.swirl_scale(vel.swirl, b.r_in, b.r_out, delta, vel.profile, vel.U)
+    return C * profiles.swirl_shape(r, b.r_in, b.r_out, delta)
 
 
 def _in_face(b: Permeable, x: np.ndarray, dim: int) -> np.ndarray:

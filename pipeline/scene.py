@@ -146,10 +146,12 @@ class Output(Strict):
 
 
 class VelocityField(Strict):
-    profile: Literal["zero", "taylor_green", "shear_wave", "oscillating_drop"] = Field(
+    profile: Literal["zero", "taylor_green", "shear_wave", "oscillating_drop", "inlet"] = Field(
         "zero", description="analytic initial velocity: taylor_green (2D), shear_wave u_x = U sin(2 pi z / L), "
         "oscillating_drop (2D, Adami 2010 sec. 4.2: u = U x/r0 (1 - y^2/(r0 r)) e^(-r/r0), "
-        "v = -U y/r0 (1 - x^2/(r0 r)) e^(-r/r0) about the domain centre)")
+        "v = -U y/r0 (1 - x^2/(r0 r)) e^(-r/r0) about the domain centre), inlet (the first inlet "
+        "patch's imposed velocity, continued along its axis: a duct flow starts developed, not "
+        "from rest, which would take the viscous time gap^2 / nu to develop)")
     U: Velocity = Field(1.0, description="velocity scale [m/s]")
     r0: Length = Field(0.05, gt=0, description="decay length of the oscillating_drop profile [m]")
     pressure: bool = Field(True, description="start from the flow's exact pressure (taylor_green; "

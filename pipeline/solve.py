@@ -16,7 +16,8 @@ from solver.parallel.comm import world
 from solver.particles import Kind, ParticleSet
 from solver.run import RunStats, run
 
-from .permeable import lattice_to_solver, patch_configs, permeable_particles, resolve_boundaries
+from .permeable import (inlet_velocity, lattice_to_solver, patch_configs, permeable_particles,
+                        resolve_boundaries)
 from .scene import Scene, SceneError, load_scene
 
 
@@ -177,6 +178,12 @@ def _initial_velocity(scene: Scene, x: np.ndarray) -> np.ndarray:
         e = np.exp(-r / prof.r0)
         v[:, 0] = prof.U * xc[:, 0] / prof.r0 * (1 - xc[:, 1] ** 2 / (prof.r0 * r)) * e
         v[:, 1] = -prof.U * xc[:, 1] / prof.r0 * (1 - xc[:, 0] ** 2 / (prof.r0 * r)) * e
+    elif prof.profile == "inlet":
+        inlets = [b for b in scene.boundaries if b.type == "inlet"]
+        if not inlets:
+            raise SceneError("initial.velocity.profile 'inlet' continues an inlet's profile: the scene "
+                             "has no boundaries entry of type inlet")
+        v = inlet_velocity(inlets[0], x, scene.dim)
     return v
 
 

@@ -1,12 +1,16 @@
-# 3D swirling annular pipe flow, coarse: a turbulent-profile inlet (1/7 power law)
-# with the paper's Rankine-like swirl (constant r u_theta, linear in the boundary
-# layers) scaled to S_w = 0.5 by eq 12, in a no-slip annulus R_in = 0.4 m (a central
-# rod, like the paper's swirl splitter) to R = 1 m, length 4 R, outlet at p = 0. U = 1 m/s, nu = 0.005 m^2/s (Re_D = 400), rho = 1, c = 10 m/s. The swirl number
-# is measured in the section 1 R downstream of the inlet (time mean of the last flow-
-# through) and compared with the imposed one. `--resolution N` = particles per radius.
+# 3D swirling annular pipe flow, coarse: a laminar (annular Poiseuille) inlet with the
+# paper's Rankine-like swirl (constant r u_theta, linear in the boundary layers) scaled to
+# S_w = 0.5 by eq 12, in a no-slip annulus R_in = 0.4 m (a central rod, like the paper's
+# swirl splitter) to R = 1 m, length 4 R, outlet at p = 0. U = 1 m/s, nu = 0.005 m^2/s
+# (Re_D = 400: laminar, so the inlet's axial profile is the developed one), rho = 1,
+# c = 10 m/s. The fluid starts with the inlet's velocity continued along the pipe (from
+# rest, the axial profile would need the viscous time (gap/2)^2/nu = 18 s to develop).
+# The swirl number in the sections 0.5, 1 and 2 R downstream of the inlet (time mean of the
+# last flow-through) is compared with the inlet swirl after laminar viscous decay
+# (pipeline/validation/swirl_pipe.py). `--resolution N` = particles per radius.
 name: swirl-pipe
 dim: 3
-dx: 0.16666666666666666
+dx: 0.125
 h_over_dx: 1.0
 domain: {lo: [-1.5, -1.5, 0.0], hi: [1.5, 1.5, 4.0], periodic: [false, false, false]}
 phases:
@@ -18,6 +22,7 @@ physics:
 time: {t_end: 12.0, output_interval: 1.0}
 initial:
   fill: box
+  velocity: {profile: inlet}
   pipe: {axis: z, centre: [0.0, 0.0, 0.0], radius: 1.0, inner_radius: 0.4}
 boundaries:
   - name: inlet
@@ -29,7 +34,7 @@ boundaries:
     centre: [0.0, 0.0, 0.0]
     r_in: 0.4
     r_out: 1.0
-    velocity: {profile: turbulent, U: 1.0, swirl: 0.5}
+    velocity: {profile: laminar, U: 1.0, swirl: 0.5}
   - name: outlet
     type: outlet
     axis: z

@@ -86,3 +86,42 @@ def test_couette_moving_wall(tmp_path):
     fl = ps.kind == 0
     err = np.abs(ps.v[fl, 0] - couette(ps.x[fl, 1], 0.225)).max() / 2.5e-5
     assert err < 0.03
+
+
+def test_swirl_decay_march_matches_the_annulus_eigenmode():
+    """Uniform u_z, Gamma0 = r u_1(r), u_1 the first annulus eigenfunction of
+    u'' + u'/r - u/r^2 = -lam^2 u (J1/Y1 combination, zero at both walls): the exact decay
+    is exp(-nu lam^2 z / U)."""
+    import numpy as np
+    from scipy.optimize import brentq
+    from scipy.special import j1, y1
+
+    from pipeline.validation.swirl_pipe import march_angular_momentum
+
+    a, b, nu, U = 0.4, 1.0, 0.005, 1.0
+    f = lambda lam: j1(lam * b) * y1(lam * a) - j1(lam * a) * y1(lam * b)
+    lam = brentq(f, 0.8 * math.pi / (b - a), 1.2 * math.pi / (b - a))
+    r = np.linspace(a, b, 801)
+    gamma0 = r * (j1(lam * r) * y1(lam * a) - j1(lam * a) * y1(lam * r))
+    z = [0.5, 2.0]
+    got = march_angular_momentum(r, np.full_like(r, U), gamma0, nu, z, dz=1e-3)
+    for zk, g in zip(z, got):
+        ratio = np.trapezoid(g, r) / np.trapezoid(gamma0, r)
+        assert ratio == pytest.approx(math.exp(-nu * lam**2 * zk / U), rel=2e-4)
+
+
+def test_initial_velocity_continues_the_inlet_profile():
+    import numpy as np
+
+    from pipeline.permeable import inlet_velocity
+    from pipeline.scene import CONFIG_DIR, SceneError, load_scene
+    from pipeline.solve import initial_particles
+
+    path = CONFIG_DIR / "validation" / "swirl-pipe.yaml"
+    scene = load_scene(path, {"dx": 0.25})
+    ps = initial_particles(scene, path)
+    fl = ps.kind == 0
+    assert np.allclose(ps.v[fl], inlet_velocity(scene.boundaries[0], ps.x[fl], 3))
+    assert (ps.v[fl, 2] > 0).all()  # every fluid particle moves downstream
+    with pytest.raises(SceneError, match="no boundaries entry of type inlet"):
+        initial_particles(load_scene(path, {"dx": 0.25, "boundaries": []}), path)
