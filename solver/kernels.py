@@ -12,6 +12,12 @@ from dataclasses import dataclass
 
 import numba as nb
 
+#: LLVM fast-math flags of the pair passes that inline these kernels: 'arcp' turns the
+#: division by the loop constant h into a multiplication, 'contract' fuses multiply-adds.
+#: Still float64 throughout; no reassociation and no finite-math assumption, so NaN
+#: checks keep working. Measured: 2D Taylor-Green step -8 % on one thread.
+PAIR_FASTMATH = {"arcp", "contract"}  # a set: Numba refuses a frozenset
+
 #: Quintic-spline normalisation sigma_d / h^d (Morris 1997, support 3h).
 #: 3D: 1/(120 pi) as in the paper's eq 2; 2D: 7/(478 pi); 1D: 1/120.
 QUINTIC_NORM = {1: 1.0 / 120.0, 2: 7.0 / (478.0 * math.pi), 3: 1.0 / (120.0 * math.pi)}

@@ -21,7 +21,7 @@ import numba as nb
 import numpy as np
 
 from .config import SolverConfig
-from .kernels import get_kernel
+from .kernels import PAIR_FASTMATH, get_kernel
 from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, separation
 from .parallel.comm import SerialComm
 from .particles import Kind, ParticleSet
@@ -43,7 +43,7 @@ _PASS_CACHE: dict = {}
 NORMAL_EPS = 0.01
 
 
-def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shifting: bool,
+def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: bool, shifting: bool,
                     continuity: bool, surface_tension: bool = False, interface: str | None = None):
     """Gather pass over the neighbour list: dv_a/dt = (f_p + f_v + f_st) / rho_a + g (eq 4);
     with shifting, grad C_a and grad v_a for :mod:`solver.terms.shifting`; with the
@@ -51,7 +51,7 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
     ``surface_tension``, the CSF force per volume ``fst`` (eq 5d, computed before);
     with ``interface`` ("hu_adams" | "density_weighted"), pairs of different phases use
     that pressure form of :mod:`solver.terms.interface` instead of eq 5a."""
-    key = (kernel_name, viscosity, gravity, shifting, continuity, surface_tension, interface)
+    key = (kernel_name, dim, viscosity, gravity, shifting, continuity, surface_tension, interface)
     if key in _PASS_CACHE:
         return _PASS_CACHE[key]
     kern = get_kernel(kernel_name)
@@ -60,13 +60,15 @@ def make_force_pass(kernel_name: str, viscosity: str | None, gravity: bool, shif
     MORRIS = viscosity == "morris"
     GRAV, SHIFT, CONT = gravity, shifting, continuity
     ST = surface_tension
+    DIM = dim  # a constant of the compiled code: 2D does no work on a third component
     HU_ADAMS, WEIGHTED = interface == "hu_adams", interface == "density_weighted"
 
-    @nb.njit(cache=True, parallel=True, fastmath=False)
+    @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def force_pass(x, v, m, rho, p, vol, kind, phase, mu, nbr, count, h, norm, length,
                    periodic, K, eta2, g, w_dx, shift_A, shift_n, delta, c_phase, v_visc, noslip,
                    wall_normal, fst, grad_rho, acc, gradc, gradv, drho):
-        n, dim = x.shape
+        n = x.shape[0]
+        dim = DIM
         for i in nb.prange(n):
             if kind[i] != 0:
                 for k in range(dim):
@@ -210,9 +212,9 @@ class Scheme:
         self.radius = kern.support * cfg.h
         self.norm = kern.norm(cfg.dim, cfg.h)
         self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
-        self.density_pass = make_summation_density(kern.w)
-        self.density_gradient = make_renormalised_density_gradient(kern.dw)
-        self.wall_state = make_wall_state(kern.w)
+        self.density_pass = make_summation_density(kern.w, cfg.dim)
+        self.density_gradient = make_renormalised_density_gradient(kern.dw, cfg.dim)
+        self.wall_state = make_wall_state(kern.w, cfg.dim)
         self.slip = np.asarray(cfg.wall_slip, dtype=np.bool_)
         self.continuity = cfg.density == "continuity"
         if cfg.interface_pressure not in ("hu_adams", "density_weighted", "eq5a"):
@@ -220,15 +222,15 @@ class Scheme:
                              "known: 'hu_adams', 'density_weighted', 'eq5a'")
         multiphase = len(cfg.phases.names) > 1
         self.surface_tension = bool(cfg.surface_tension)
-        self.force_pass = make_force_pass(cfg.kernel, cfg.viscosity_model if cfg.viscosity else None,
+        self.force_pass = make_force_pass(cfg.kernel, cfg.dim, cfg.viscosity_model if cfg.viscosity else None,
                                           cfg.gravity is not None,
                                           cfg.shifting is not None, self.continuity,
                                           self.surface_tension,
                                           cfg.interface_pressure
                                           if multiphase and cfg.interface_pressure != "eq5a" else None)
         if self.surface_tension:
-            self.colour_gradient = make_colour_gradient(kern.dw)
-            self.curvature = make_curvature(kern.dw)
+            self.colour_gradient = make_colour_gradient(kern.dw, cfg.dim)
+            self.curvature = make_curvature(kern.dw, cfg.dim)
         self.K = 2.0 * (cfg.dim + 2)
         self.eta2 = 0.01 * cfg.h**2
         self.g = np.zeros(cfg.dim) if cfg.gravity is None else np.asarray(cfg.gravity, float)

@@ -4,19 +4,22 @@ import math
 
 import numba as nb
 
+from ..kernels import PAIR_FASTMATH
 from ..neighbours import min_image, separation
 
 
-def make_summation_density(w):
+def make_summation_density(w, dim: int):
     """Build the pass rho_a = m_a / V_a, V_a = 1 / sum_b W_ab (eq 3), self included.
 
     The sum runs over every neighbour whatever its phase or kind, but depends only on
     positions: no density diffuses across an interface (Hu & Adams 2006).
     """
+    DIM = dim
 
-    @nb.njit(cache=True, parallel=True)
+    @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def summation_density(x, m, nbr, count, h, norm, length, periodic, rho, vol):
-        n, dim = x.shape
+        n = x.shape[0]
+        dim = DIM  # a compile-time constant: no work on absent components
         w0 = w(0.0, h, norm)
         for i in nb.prange(n):
             s = w0
@@ -48,15 +51,17 @@ def delta_diffusion_pair(delta, h, c, rho_a, rho_b, vol_b, gw):
     return 2.0 * delta * h * c * vol_b * (rho_a - rho_b) * gw
 
 
-def make_renormalised_density_gradient(dw):
+def make_renormalised_density_gradient(dw, dim: int):
     """<grad rho>^L_a = L_a sum_b V_b (rho_b - rho_a) grad_a W_ab with the correction matrix
     L_a = [sum_b V_b (r_b - r_a) (x) grad_a W_ab]^-1 (exact for linear fields, also with
     a truncated kernel at a free surface); Antuono, Colagrossi, Marrone & Molteni 2010,
     CPC 181:532, eq. (10). Fluid rows only; a singular L (isolated particle) gives 0."""
+    DIM = dim
 
-    @nb.njit(cache=True, parallel=True)
+    @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def density_gradient(x, rho, vol, kind, nbr, count, h, norm, length, periodic, out):
-        n, dim = x.shape
+        n = x.shape[0]
+        dim = DIM  # a compile-time constant: no work on absent components
         for i in nb.prange(n):
             for k in range(dim):
                 out[i, k] = 0.0

@@ -77,17 +77,20 @@ import math
 
 import numba as nb
 
+from ..kernels import PAIR_FASTMATH
 from ..linalg import sym3_adjugate
 from ..neighbours import separation
 
 
-def make_colour_gradient(dw):
-    @nb.njit(cache=True, parallel=True)
+def make_colour_gradient(dw, dim: int):
+    DIM = dim
+    @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def colour_gradient(x, rho, vol, kind, phase, sigma_pair, nbr, count, h, norm, length,
                         periodic, gradc, sgradc):
         """(grad c)_a and the phase-pair weighted (sigma grad c)_a of fluid particles
         (Adami 2010 eqs. 14-15, see the module docstring). Walls take no part."""
-        n, dim = x.shape
+        n = x.shape[0]
+        dim = DIM  # a compile-time constant: no work on absent components
         for i in nb.prange(n):
             for k in range(dim):
                 gradc[i, k] = 0.0
@@ -155,8 +158,9 @@ def corrected_divergence(dim, num, den, b00, b01, b02, b11, b12, b22,
             + q20 * c02 + q21 * c12 + q22 * c22) / det
 
 
-def make_curvature(dw):
-    @nb.njit(cache=True, parallel=True)
+def make_curvature(dw, dim: int):
+    DIM = dim
+    @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def curvature(x, vol, kind, phase, gradc, nbr, count, h, norm, length, periodic, eps,
                   kappa):
         """kappa_a by the reproducing divergence approximation (Adami 2010 eq. 20) with
@@ -165,7 +169,8 @@ def make_curvature(dw):
         |grad c| <= eps / h (Morris 2000's reliability test: an other-phase neighbour at
         the kernel's edge gives a tiny gradient of arbitrary direction)."""
         lim = (eps / h) ** 2
-        n, dim = x.shape
+        n = x.shape[0]
+        dim = DIM  # a compile-time constant: no work on absent components
         for i in nb.prange(n):
             kappa[i] = 0.0
             if kind[i] != 0:

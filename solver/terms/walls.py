@@ -31,6 +31,7 @@ import math
 
 import numba as nb
 
+from ..kernels import PAIR_FASTMATH
 from ..neighbours import separation
 
 
@@ -45,14 +46,16 @@ def eos_density(p, rho0, c, gamma, p_back):
     return max(rho, 1e-3 * rho0)
 
 
-def make_wall_state(w):
-    @nb.njit(cache=True, parallel=True)
+def make_wall_state(w, dim: int):
+    DIM = dim
+    @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def wall_state(x, v, rho, p, m, vol, kind, phase, nrm, nbr, count, h, norm, length, periodic,
                    g, rho0, c, gamma, p_back, v_visc):
         """Fill p, rho, vol of wall particles (kind 1) by eq. 27 and their virtual
         no-slip velocity ``v_visc`` (eq. 22) from the fluid on their own side (``nrm``,
         zero rows: all fluid); other rows of v_visc copy v."""
-        n, dim = x.shape
+        n = x.shape[0]
+        dim = DIM  # a compile-time constant: no work on absent components
         for i in nb.prange(n):
             for k in range(dim):
                 v_visc[i, k] = v[i, k]
