@@ -41,8 +41,9 @@ class Box:
 
 @nb.njit(cache=True, inline="always")
 def min_image(d, k, length, periodic):
-    """Component ``k`` of a separation vector, folded to the nearest periodic image."""
-    if periodic[k]:
+    """Component ``k`` of a separation vector, folded to the nearest periodic image.
+    Most pairs need no fold: one comparison skips the division and floor for them."""
+    if periodic[k] and abs(d) > 0.5 * length[k]:
         d -= length[k] * math.floor(d / length[k] + 0.5)
     return d
 
@@ -179,6 +180,9 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
     per0 = periodic[0]
     per1 = periodic[1] if dim > 1 else False
     per2 = periodic[2] if dim > 2 else False
+    half0 = 0.5 * length[0]
+    half1 = 0.5 * length[1] if dim > 1 else 0.0
+    half2 = 0.5 * length[2] if dim > 2 else 0.0
     for i in nb.prange(n_rows):
         cnt = 0
         xi0 = x[i, 0]
@@ -229,17 +233,17 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
                     if j == i or passive_s[s]:
                         continue
                     d = xi0 - xs[s, 0]
-                    if per0:
+                    if per0 and abs(d) > half0:
                         d -= length[0] * math.floor(d / length[0] + 0.5)
                     r2 = d * d
                     if dim > 1:
                         d = xi1 - xs[s, 1]
-                        if per1:
+                        if per1 and abs(d) > half1:
                             d -= length[1] * math.floor(d / length[1] + 0.5)
                         r2 += d * d
                     if dim > 2:
                         d = xi2 - xs[s, 2]
-                        if per2:
+                        if per2 and abs(d) > half2:
                             d -= length[2] * math.floor(d / length[2] + 0.5)
                         r2 += d * d
                     if r2 < r2max:
