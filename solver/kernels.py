@@ -57,9 +57,35 @@ def quintic_dw(r, h, norm):
     return norm * d / h
 
 
+#: kernel numbers for :func:`kernel_w` / :func:`kernel_dw`
+QUINTIC = 0
+
+
+@nb.njit(cache=True, inline="always")
+def kernel_w(kid, r, h, norm):
+    """W(r, h) of kernel number ``kid`` (Kernel.id).
+
+    The pair passes are closures that hold ``kid`` as a constant, so the branch folds
+    away; they must not hold the kernel's dispatcher itself: Numba keys its on-disk cache
+    of a closure by the pickled closure variables, and a dispatcher pickles with a fresh
+    uuid per process, so every process compiled every pass again (about 7 s)."""
+    if kid == QUINTIC:
+        return quintic_w(r, h, norm)
+    return math.nan
+
+
+@nb.njit(cache=True, inline="always")
+def kernel_dw(kid, r, h, norm):
+    """dW/dr of kernel number ``kid`` (see :func:`kernel_w`)."""
+    if kid == QUINTIC:
+        return quintic_dw(r, h, norm)
+    return math.nan
+
+
 @dataclass(frozen=True)
 class Kernel:
     name: str
+    id: int  # its number for kernel_w / kernel_dw
     support: float  # radius of the sphere of influence in units of h (R = support * h)
     w: object
     dw: object
@@ -70,7 +96,7 @@ class Kernel:
         return self.norms[dim] / h**dim
 
 
-KERNELS = {"quintic": Kernel("quintic", 3.0, quintic_w, quintic_dw, QUINTIC_NORM)}
+KERNELS = {"quintic": Kernel("quintic", QUINTIC, 3.0, quintic_w, quintic_dw, QUINTIC_NORM)}
 
 
 def get_kernel(name: str) -> Kernel:

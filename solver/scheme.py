@@ -21,7 +21,7 @@ import numba as nb
 import numpy as np
 
 from .config import SolverConfig
-from .kernels import PAIR_FASTMATH, get_kernel
+from .kernels import PAIR_FASTMATH, get_kernel, kernel_dw, kernel_w
 from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, separation
 from .parallel.comm import SerialComm
 from .particles import Kind, ParticleSet
@@ -55,7 +55,7 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
     if key in _PASS_CACHE:
         return _PASS_CACHE[key]
     kern = get_kernel(kernel_name)
-    w, dw = kern.w, kern.dw
+    KID = kern.id  # the kernel by number, not its dispatcher: see kernels.kernel_w
     VISC = viscosity is not None
     MORRIS = viscosity == "morris"
     GRAV, SHIFT, CONT = gravity, shifting, continuity
@@ -93,7 +93,7 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                 d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 r = math.sqrt(r2)
-                gw = dw(r, h, norm) / r  # grad_a W_ab = r_ab * gw
+                gw = kernel_dw(KID, r, h, norm) / r  # grad_a W_ab = r_ab * gw
                 p_j = p[j]
                 front = True
                 if kind[j] == 1:
@@ -151,7 +151,7 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                 ai1 += s * d1
                 ai2 += s * d2
                 if SHIFT:
-                    cw = vol[j] * gw * shifting_weight(w(r, h, norm), w_dx, shift_A, shift_n)
+                    cw = vol[j] * gw * shifting_weight(kernel_w(KID, r, h, norm), w_dx, shift_A, shift_n)
                     c0 += cw * d0
                     c1 += cw * d1
                     c2 += cw * d2
@@ -212,9 +212,9 @@ class Scheme:
         self.radius = kern.support * cfg.h
         self.norm = kern.norm(cfg.dim, cfg.h)
         self.capacity = estimate_capacity(cfg.dim, self.radius, cfg.dx)
-        self.density_pass = make_summation_density(kern.w, cfg.dim)
-        self.density_gradient = make_renormalised_density_gradient(kern.dw, cfg.dim)
-        self.wall_state = make_wall_state(kern.w, cfg.dim)
+        self.density_pass = make_summation_density(kern.id, cfg.dim)
+        self.density_gradient = make_renormalised_density_gradient(kern.id, cfg.dim)
+        self.wall_state = make_wall_state(kern.id, cfg.dim)
         self.slip = np.asarray(cfg.wall_slip, dtype=np.bool_)
         self.continuity = cfg.density == "continuity"
         if cfg.interface_pressure not in ("hu_adams", "density_weighted", "eq5a"):
@@ -229,8 +229,8 @@ class Scheme:
                                           cfg.interface_pressure
                                           if multiphase and cfg.interface_pressure != "eq5a" else None)
         if self.surface_tension:
-            self.colour_gradient = make_colour_gradient(kern.dw, cfg.dim)
-            self.curvature = make_curvature(kern.dw, cfg.dim)
+            self.colour_gradient = make_colour_gradient(kern.id, cfg.dim)
+            self.curvature = make_curvature(kern.id, cfg.dim)
         self.K = 2.0 * (cfg.dim + 2)
         self.eta2 = 0.01 * cfg.h**2
         self.g = np.zeros(cfg.dim) if cfg.gravity is None else np.asarray(cfg.gravity, float)

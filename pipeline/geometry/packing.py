@@ -79,7 +79,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from solver.kernels import get_kernel
+from solver.kernels import get_kernel, kernel_dw, kernel_w
 from solver.neighbours import Box, build_neighbour_list, estimate_capacity
 from solver.particles import Kind, ParticleSet
 
@@ -95,14 +95,13 @@ DISP_CAP = 0.75
 @functools.lru_cache(maxsize=None)
 def _sums_for(name: str):
     """Compiled kernel sum Gamma_i and gradient sum_j V grad_i W_ij of the particles idx."""
-    kernel = get_kernel(name)
-    w, dw = kernel.w, kernel.dw
+    KID = get_kernel(name).id  # by number: a closure holding a dispatcher is never cached
 
-    @nb.njit(cache=False, parallel=True)
+    @nb.njit(cache=True, parallel=True)
     def sums(x, idx, nbr, count, h, norm, vol, gam, grad):
         for a in nb.prange(idx.size):
             i = idx[a]
-            g = vol * w(0.0, h, norm)
+            g = vol * kernel_w(KID, 0.0, h, norm)
             gx = 0.0
             gy = 0.0
             gz = 0.0
@@ -112,9 +111,9 @@ def _sums_for(name: str):
                 dy_ = x[i, 1] - x[j, 1]
                 dz_ = x[i, 2] - x[j, 2]
                 r = math.sqrt(dx_ * dx_ + dy_ * dy_ + dz_ * dz_)
-                g += vol * w(r, h, norm)
+                g += vol * kernel_w(KID, r, h, norm)
                 if r > 0.0:
-                    f = vol * dw(r, h, norm) / r
+                    f = vol * kernel_dw(KID, r, h, norm) / r
                     gx += f * dx_
                     gy += f * dy_
                     gz += f * dz_

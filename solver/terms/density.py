@@ -4,23 +4,23 @@ import math
 
 import numba as nb
 
-from ..kernels import PAIR_FASTMATH
+from ..kernels import PAIR_FASTMATH, kernel_dw, kernel_w
 from ..neighbours import min_image, separation
 
 
-def make_summation_density(w, dim: int):
+def make_summation_density(kernel_id: int, dim: int):
     """Build the pass rho_a = m_a / V_a, V_a = 1 / sum_b W_ab (eq 3), self included.
 
     The sum runs over every neighbour whatever its phase or kind, but depends only on
     positions: no density diffuses across an interface (Hu & Adams 2006).
     """
-    DIM = dim
+    DIM, KID = dim, kernel_id
 
     @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def summation_density(x, m, nbr, count, h, norm, length, periodic, rho, vol):
         n = x.shape[0]
         dim = DIM  # a compile-time constant: no work on absent components
-        w0 = w(0.0, h, norm)
+        w0 = kernel_w(KID, 0.0, h, norm)
         for i in nb.prange(n):
             s = w0
             for jj in range(count[i]):
@@ -29,7 +29,7 @@ def make_summation_density(w, dim: int):
                 for k in range(dim):
                     d = min_image(x[i, k] - x[j, k], k, length, periodic)
                     r2 += d * d
-                s += w(math.sqrt(r2), h, norm)
+                s += kernel_w(KID, math.sqrt(r2), h, norm)
             vol[i] = 1.0 / s
             rho[i] = m[i] * s
 
@@ -51,12 +51,12 @@ def delta_diffusion_pair(delta, h, c, rho_a, rho_b, vol_b, gw):
     return 2.0 * delta * h * c * vol_b * (rho_a - rho_b) * gw
 
 
-def make_renormalised_density_gradient(dw, dim: int):
+def make_renormalised_density_gradient(kernel_id: int, dim: int):
     """<grad rho>^L_a = L_a sum_b V_b (rho_b - rho_a) grad_a W_ab with the correction matrix
     L_a = [sum_b V_b (r_b - r_a) (x) grad_a W_ab]^-1 (exact for linear fields, also with
     a truncated kernel at a free surface); Antuono, Colagrossi, Marrone & Molteni 2010,
     CPC 181:532, eq. (10). Fluid rows only; a singular L (isolated particle) gives 0."""
-    DIM = dim
+    DIM, KID = dim, kernel_id
 
     @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def density_gradient(x, rho, vol, kind, nbr, count, h, norm, length, periodic, out):
@@ -76,7 +76,7 @@ def make_renormalised_density_gradient(dw, dim: int):
                     continue
                 d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                gw = dw(r, h, norm) / r * vol[j]  # grad_a W_ab V_b = d * gw
+                gw = kernel_dw(KID, r, h, norm) / r * vol[j]  # grad_a W_ab V_b = d * gw
                 dr = (rho[j] - rho[i]) * gw
                 g0 += dr * d0
                 g1 += dr * d1

@@ -77,13 +77,13 @@ import math
 
 import numba as nb
 
-from ..kernels import PAIR_FASTMATH
+from ..kernels import PAIR_FASTMATH, kernel_dw
 from ..linalg import sym3_adjugate
 from ..neighbours import separation
 
 
-def make_colour_gradient(dw, dim: int):
-    DIM = dim
+def make_colour_gradient(kernel_id: int, dim: int):
+    DIM, KID = dim, kernel_id
     @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def colour_gradient(x, rho, vol, kind, phase, sigma_pair, nbr, count, h, norm, length,
                         periodic, gradc, sgradc):
@@ -107,7 +107,7 @@ def make_colour_gradient(dw, dim: int):
                     continue
                 d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                gw = dw(r, h, norm) / r
+                gw = kernel_dw(KID, r, h, norm) / r
                 t = (va2 + vol[j] * vol[j]) / vol[i] * gw
                 c0 += t * d0
                 c1 += t * d1
@@ -158,8 +158,8 @@ def corrected_divergence(dim, num, den, b00, b01, b02, b11, b12, b22,
             + q20 * c02 + q21 * c12 + q22 * c22) / det
 
 
-def make_curvature(dw, dim: int):
-    DIM = dim
+def make_curvature(kernel_id: int, dim: int):
+    DIM, KID = dim, kernel_id
     @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def curvature(x, vol, kind, phase, gradc, nbr, count, h, norm, length, periodic, eps,
                   kappa):
@@ -212,7 +212,7 @@ def make_curvature(dw, dim: int):
                     continue
                 d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
-                gw = dw(math.sqrt(r2), h, norm) / math.sqrt(r2)
+                gw = kernel_dw(KID, math.sqrt(r2), h, norm) / math.sqrt(r2)
                 m0 = n0 - gradc[j, 0] * gj
                 m1 = n1 - gradc[j, 1] * gj if dim > 1 else 0.0
                 m2 = n2 - gradc[j, 2] * gj if dim > 2 else 0.0

@@ -31,7 +31,7 @@ import math
 
 import numba as nb
 
-from ..kernels import PAIR_FASTMATH
+from ..kernels import PAIR_FASTMATH, kernel_w
 from ..neighbours import separation
 
 
@@ -46,8 +46,8 @@ def eos_density(p, rho0, c, gamma, p_back):
     return max(rho, 1e-3 * rho0)
 
 
-def make_wall_state(w, dim: int):
-    DIM = dim
+def make_wall_state(kernel_id: int, dim: int):
+    DIM, KID = dim, kernel_id
     @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
     def wall_state(x, v, rho, p, m, vol, kind, phase, nrm, nbr, count, h, norm, length, periodic,
                    g, rho0, c, gamma, p_back, v_visc):
@@ -78,7 +78,7 @@ def make_wall_state(w, dim: int):
                     side += d2 * nrm[i, 2]
                 if side > 0.0:  # (x_j - x_i) . n_i < 0: the other face
                     continue
-                wij = w(math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), h, norm)
+                wij = kernel_w(KID, math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), h, norm)
                 gr = g[0] * d0
                 if dim > 1:
                     gr += g[1] * d1

@@ -32,7 +32,7 @@ def _thin_wall(normals: bool):
     rho, m, vol = np.ones(n), np.ones(n), np.ones(n)
     v, v_visc = np.zeros((n, 2)), np.zeros((n, 2))
     one = np.ones(1)
-    make_wall_state(kern.w, 2)(x, v, rho, p, m, vol, kind, np.zeros(n, np.int8), np.array(nrm), nbr, count,
+    make_wall_state(kern.id, 2)(x, v, rho, p, m, vol, kind, np.zeros(n, np.int8), np.array(nrm), nbr, count,
                             1.0, kern.norm(2, 1.0), np.array([20.0, 12.0]), np.zeros(2, np.bool_),
                             np.zeros(2), one, 100.0 * one, one, np.zeros(1), v_visc)
     centre = (x[:, 0] > 8) & (x[:, 0] < 12)
