@@ -28,30 +28,21 @@ solver/neighbours.py, solver/kernels.py, solver/terms/*.py, solver/scheme.py
 make_force_pass). Conventions: add, sub, mul = 1 flop; div, sqrt and pow (libm call)
 count 1 each and are listed apart (a div costs ~4-8 muls of throughput); negation,
 floor, compares, integer index arithmetic = 0; products of loop invariants (2 delta h c)
-are hoisted by LLVM and not counted per pair; a 2D run issues the 3-component
-arithmetic of the force/density-gradient passes with zero third components (the
-source's `d2 = 0.0` branch on the runtime dim), which is counted, since it is executed.
-The kernel's branches (q < 2, q < 1) are weighted by the measured fraction of pairs
-in them; wall / fluid / phase branches likewise.
+are hoisted by LLVM and not counted per pair. The passes are compiled per dimension (a
+2D pass does no third-component work) with fast-math 'arcp' (a division by the loop
+constant h or W(dx) is a multiplication) and 'contract' (FMA: still counted as a mul and
+an add). The kernel's branches (q < 2, q < 1) are weighted by the measured fraction of
+pairs in them; wall / fluid / phase branches likewise.
 
-  quintic dW/dr (kernels.quintic_dw):  q = r/h (div); t3 = 3-q; -5 t3^4 (4 mul);
-      [q<2: 2 add 4 mul]; [q<1: 2 add 4 mul]; norm*d/h (mul, div)
-      = 1 + 2 f2 + 2 f1 add, 5 + 4 f2 + 4 f1 mul, 2 div
-  quintic W (kernels.quintic_w): 1 + 2 f2 + 2 f1 add, 5 + 5 f2 + 5 f1 mul, 1 div
-  separation / min_image, per periodic axis: x_i - x_j, d/L (div), +0.5, floor, L*(.),
-      d - (.) = 3 add 1 mul 1 div; a free axis: 1 add
-  Per pair (the script prints this table for every case it runs; "cand." = per candidate
-  of the cell search, of which there are 3.3 (2D) / 8.6 (3D) per listed pair):
-  case / pass                    add   mul  div sqrt pow  flops  gathered B  compulsory B
-  2D Taylor-Green (periodic, delta+-SPH: continuity + delta + shifting + Cleary viscosity;
-  f(q<1) 0.08, f(q<2) 0.40):
-    fill_list (per cand.)        8.0   4.0   2   0   0   14.0     25          6.2
-    density gradient            20.0  28.9   5   1   0   54.9     37          5.8
-    force                       47.9  71.3  10   1   1  131.3     79         10.4
-  3D shear wave (periodic, summation density, Morris viscosity; f(q<1) 0.02, f(q<2) 0.26):
-    fill_list (per cand.)       12.0   6.0   3   0   0   21.0     33          4.5
-    summation density           14.6  12.4   4   1   0   32.0     28          4.5
-    force                       25.6  26.1   9   1   0   61.7     54          5.0
+  quintic dW/dr (kernels.quintic_dw):  q = r * (1/h) (mul); t3 = 3-q; -5 t3^4 (4 mul);
+      [q<2: 2 add 4 mul]; [q<1: 2 add 4 mul]; norm*d*(1/h) (2 mul)
+      = 1 + 2 f2 + 2 f1 add, 7 + 4 f2 + 4 f1 mul
+  quintic W (kernels.quintic_w): 1 + 2 f2 + 2 f1 add, 6 + 5 f2 + 5 f1 mul
+  separation / min_image: x_i - x_j per axis (1 add); a periodic axis folds only past
+      L / 2 (a compare; the rare fold is not counted)
+  fill_list counts per candidate: the sub-cells of its pruned stencil, counted by
+  `_candidates` with the search's own geometry; "cand_per_pair" in the output.
+  Per pair counts of each pass are printed for every case the script runs.
   (walls, surface tension and permeable-boundary passes are timed, not counted)
 
 Bytes: "gathered" = the neighbour-indexed operands one pair loads (nbr[i, jj] and
@@ -64,9 +55,9 @@ lower bound. Two arithmetic intensities follow; the roofline bound of a pass is
 min(compute peak, AI x bandwidth) with the matching ceiling.
 
 Ceilings: `vector FMA` = fastmath, AVX-512 FMA on 64 independent lanes per thread
-(what the FPU can do); `scalar mul+add` = the solver's arithmetic as compiled
-(fastmath=False: no FMA contraction, no vectorisation of the gathers) on 16
-independent chains; `DRAM triad` / `cache triad` = a[i] = b[i] + s c[i] on 3 x 160 MB
+(what the FPU can do); `scalar mul+add` = scalar arithmetic without FMA contraction
+or vectorisation on 16 independent chains (the passes now contract some mul+add pairs
+to FMA, so for them it is a lower bound of the scalar ceiling); `DRAM triad` / `cache triad` = a[i] = b[i] + s c[i] on 3 x 160 MB
 and on 3 x 256 kB arrays (STREAM byte convention: 24 B per element, write-allocate
 not counted).
 """
@@ -88,6 +79,8 @@ from pathlib import Path
 
 import numba as nb
 import numpy as np
+
+from solver.neighbours import SUBCELLS
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -243,16 +236,22 @@ def merged_peak(paths: list[str]) -> tuple[dict, list]:
 
 # ------------------------------------------------------------------------- flop model
 def _kernel_dw(f1, f2):
-    return {"add": 1 + 2 * f2 + 2 * f1, "mul": 5 + 4 * f2 + 4 * f1, "div": 2}
+    """quintic_dw with arcp: q = r * (1/h) and the final / h are multiplications."""
+    return {"add": 1 + 2 * f2 + 2 * f1, "mul": 7 + 4 * f2 + 4 * f1}
 
 
 def _kernel_w(f1, f2):
-    return {"add": 1 + 2 * f2 + 2 * f1, "mul": 5 + 5 * f2 + 5 * f1, "div": 1}
+    return {"add": 1 + 2 * f2 + 2 * f1, "mul": 6 + 5 * f2 + 5 * f1}
 
 
-def _sep(dim, nper):
-    """x_i - x_j on each axis, folded by min_image on the periodic ones."""
-    return {"add": dim + 2 * nper, "mul": nper, "div": nper}
+def _sep(dim):
+    """x_i - x_j on each axis; min_image folds a periodic axis only past L / 2 (a compare,
+    0 flops; the rare fold is not counted)."""
+    return {"add": dim}
+
+
+def _r2(dim):
+    return {"mul": dim, "add": dim - 1}
 
 
 def _acc(total: dict, part: dict, weight: float = 1.0) -> None:
@@ -260,24 +259,25 @@ def _acc(total: dict, part: dict, weight: float = 1.0) -> None:
         total[k] = total.get(k, 0.0) + weight * v
 
 
-def pair_model(pass_: str, dim: int, nper: int, fr: dict, flags: dict) -> dict:
+def pair_model(pass_: str, dim: int, fr: dict, flags: dict) -> dict:
     """Operations and bytes per pair of one pass (see the module docstring), from the
-    code of that pass. ``fr``: measured fractions f1 (q < 1), f2 (q < 2), fw (neighbour
-    fluid or wall), ns (no-slip neighbour), xp (other phase), cand (candidates per pair).
-    Returns add, mul, div, sqrt, pow, flops, gathered bytes per pair, per-row bytes."""
+    code of that pass compiled for ``dim`` (no work on absent components). ``fr``:
+    measured fractions f1 (q < 1), f2 (q < 2), fw (neighbour fluid or wall), ns (no-slip
+    neighbour), xp (other phase), wall_nbr (wall neighbour). Returns add, mul, div,
+    sqrt, pow, flops, gathered bytes per pair, per-row bytes."""
     f1, f2 = fr["f1"], fr["f2"]
     c: dict = {}
     V = 8 * dim  # a vector of doubles
-    if pass_ == "fill_list":  # neighbours._fill_list, per candidate j of the 3^d cells
-        # d = min_image(x_i - x_j); r2 += d*d   (per axis)
-        _acc(c, _sep(dim, nper))
-        _acc(c, {"mul": dim, "add": dim})
-        gathered = 8 + 1 + V  # order[s] (int64), passive[j], x[j]
-        row = V + 4 + 16 * 3 ** dim + 8 * dim  # x_i, count, start[] per cell, coord[i]
+    if pass_ == "fill_list":  # neighbours._fill_list, per candidate of the pruned sub-cell rows
+        _acc(c, _sep(dim))
+        _acc(c, {"mul": dim, "add": dim})  # r2 += d*d
+        gathered = 8 + 1 + V  # order[s] (int64), passive_s[s], xs[s]
+        # x_i, count, coord, offsets u; start[] twice per stencil row of 2 SUBCELLS + 1 cells
+        row = V + 4 + 16 * (2 * SUBCELLS + 1) ** (dim - 1) + 8 * dim + V
         per_pair = 4  # nbr[i, cnt] store
     elif pass_ == "summation_density":  # terms.density.make_summation_density
-        _acc(c, _sep(dim, nper))
-        _acc(c, {"mul": dim, "add": dim})  # r2 += d*d
+        _acc(c, _sep(dim))
+        _acc(c, _r2(dim))
         _acc(c, {"sqrt": 1})
         _acc(c, _kernel_w(f1, f2))
         _acc(c, {"add": 1})  # s += W
@@ -285,26 +285,29 @@ def pair_model(pass_: str, dim: int, nper: int, fr: dict, flags: dict) -> dict:
         row = V + 8 + 4 + 16  # x_i, m_i, count; rho, vol written
         per_pair = 4
     elif pass_ == "density_gradient":  # terms.density.make_renormalised_density_gradient
-        _acc(c, _sep(dim, nper))
-        _acc(c, {"mul": 3, "add": 2, "sqrt": 1})  # r = sqrt(d0 d0 + d1 d1 + d2 d2)
+        _acc(c, _sep(dim))
+        _acc(c, _r2(dim))
+        _acc(c, {"sqrt": 1})
         _acc(c, _kernel_dw(f1, f2))
         _acc(c, {"div": 1, "mul": 1})  # dw / r * vol_j
         _acc(c, {"add": 1, "mul": 1})  # dr = (rho_j - rho_i) gw
-        _acc(c, {"mul": 3, "add": 3})  # g += dr d
-        _acc(c, {"mul": 12, "add": 6})  # m_kl -= d_k d_l gw, 6 entries
+        _acc(c, {"mul": dim, "add": dim})  # g += dr d
+        _acc(c, {"mul": 2 * 6, "add": 6} if dim == 3 else {"mul": 2 * 3, "add": 3})  # M -= d d gw
         gathered = 4 + 1 + V + 8 + 8  # nbr, kind_j, x_j, vol_j, rho_j
         row = 1 + 8 + V + 4 + V  # kind, rho, x, count; out written
         per_pair = 4
     elif pass_ == "force":  # scheme.make_force_pass, with the scene's switches
         CONT, SHIFT, VISC, MORRIS = flags["continuity"], flags["shifting"], flags["viscosity"], flags["morris"]
-        _acc(c, _sep(dim, nper))
-        _acc(c, {"mul": 3, "add": 2, "sqrt": 1})  # r2, r
+        _acc(c, _sep(dim))
+        _acc(c, _r2(dim))
+        _acc(c, {"sqrt": 1})
         _acc(c, _kernel_dw(f1, f2))
         _acc(c, {"div": 1})  # gw = dw / r
+        _acc(c, {"mul": dim, "add": dim - 1}, fr["wall_nbr"])  # which face of a wall particle
         _acc(c, {"add": 1, "mul": 1}, 1 - fr["xp"])  # eq 5a: -V_b (p_a + p_b)
         if flags["interface"]:  # Hu & Adams: -(p_a V_a^2 + p_b V_b^2) / V_a, p_a V_a^2 hoisted
             _acc(c, {"mul": 2, "add": 1, "div": 1}, fr["xp"])
-        gathered = 4 + V + 8 + 8  # nbr, x_j, p_j, vol_j
+        gathered = 4 + V + 8 + 8 + 1  # nbr, x_j, p_j, vol_j, kind_j
         row = 1 + 8 + 1 + V + 8 + 8 + 8 + 4 + V + V  # kind, rho, phase, v, p, vol, m, count, x; acc
         if flags["interface"]:
             gathered += 1  # phase_j
@@ -312,11 +315,11 @@ def pair_model(pass_: str, dim: int, nper: int, fr: dict, flags: dict) -> dict:
             _acc(c, {"add": dim})  # u = v_a - v_b
             gathered += V
         if CONT:
-            _acc(c, {"mul": 6, "add": 3})  # rho_a V_b (u . d) gw; drho +=
+            _acc(c, {"mul": dim + 3, "add": dim})  # rho_a V_b (u . d) gw; drho +=
             _acc(c, {"mul": 3, "add": 2}, fr["fw"])  # delta term (Molteni), drho +=
             _acc(c, {"mul": dim, "add": 2 * dim - 1}, fr["fw"])  # (grad rho_a + grad rho_b) . d
             _acc(c, {"mul": 3, "add": 1}, fr["fw"])  # delta h c V_b gsum gw, drho -=
-            gathered += 8 + 1 + V * fr["fw"]  # rho_j, kind_j, grad_rho_j
+            gathered += 8 + V * fr["fw"]  # rho_j, grad_rho_j
             row += V + 8  # grad_rho_i; drho written
         if VISC:
             ns = fr["ns"]
@@ -324,9 +327,9 @@ def pair_model(pass_: str, dim: int, nper: int, fr: dict, flags: dict) -> dict:
             _acc(c, {"mul": 2, "add": 2, "div": 1}, ns)  # Szewc mean viscosity (eq 6)
             if MORRIS:
                 _acc(c, {"mul": 4, "add": 1, "div": 1}, ns)  # 2 V_b mu r2 gw / (r2 + eta2)
-                _acc(c, {"mul": 3, "add": 3}, ns)  # a += sm w
+                _acc(c, {"mul": dim, "add": dim}, ns)  # a += sm w
             else:
-                _acc(c, {"mul": 3, "add": 2}, ns)  # w . d
+                _acc(c, {"mul": dim, "add": dim - 1}, ns)  # w . d
                 _acc(c, {"mul": 3, "add": 2, "div": 1}, ns)  # K V_b mu (w.d) / (r2 + eta2); s +=
             gathered += 1 + 1  # noslip_j, phase_j (mu table in L1)
             if not CONT:
@@ -334,14 +337,14 @@ def pair_model(pass_: str, dim: int, nper: int, fr: dict, flags: dict) -> dict:
             if flags["walls"]:
                 gathered += V  # v_visc is its own array when walls exist
             row += 1 if not flags["interface"] else 0
-        _acc(c, {"mul": 4, "add": 3})  # s *= gw; a += s d
+        _acc(c, {"mul": 1 + dim, "add": dim})  # s *= gw; a += s d
         if SHIFT:
             _acc(c, _kernel_w(f1, f2))
-            _acc(c, {"div": 1, "pow": 1, "mul": 1, "add": 1})  # 1 + A (W / W(dx))^n
+            _acc(c, {"mul": 4, "add": 1})  # 1 + A (W / W(dx))^4 as two squarings (arcp: * 1/W(dx))
             _acc(c, {"mul": 2})  # cw = V_b gw sw
-            _acc(c, {"mul": 3, "add": 3})  # gradC += cw d
+            _acc(c, {"mul": dim, "add": dim})  # gradC += cw d
             _acc(c, {"mul": 1})  # gv = -V_b gw
-            _acc(c, {"mul": 18, "add": 9})  # gradv_lk += gv u_l d_k (3 x 3)
+            _acc(c, {"mul": 2 * dim * dim, "add": dim * dim})  # gradv_lk += gv u_l d_k
             row += V + 8 * dim * dim  # gradc, gradv written
         per_pair = 4
     else:
@@ -370,10 +373,52 @@ class Timers:
         return timed
 
 
+def _candidates(x, box, radius) -> np.ndarray:
+    """Candidates per row that neighbours._fill_list examines: the cells of its pruned
+    stencil (rows of sub-cells along the last axis whose gap in the other axes is under
+    R, trimmed to the reach left), self excluded; the same geometry, in numpy."""
+    from solver.neighbours import CellGrid, _gap
+    n, dim = x.shape
+    grid = CellGrid.fit(x, box, radius, SUBCELLS)
+    cell, coord = grid.cells(x)
+    xw = x - grid.lo
+    per = grid.periodic
+    xw[:, per] -= grid.length[per] * np.floor(xw[:, per] / grid.length[per])
+    u = np.clip(xw - coord * grid.cell_size, 0.0, grid.cell_size)
+    occ = np.bincount(cell, minlength=int(np.prod(grid.ncell)))
+    gap = np.vectorize(_gap.py_func)
+    span, last = 2 * SUBCELLS + 1, dim - 1
+    cand = np.zeros(n, np.int64)
+    for row in range(span ** last):
+        o, ok, base, g2 = row, np.ones(n, bool), np.zeros(n, np.int64), np.zeros(n)
+        for k in range(last):
+            dk = o % span - SUBCELLS
+            o //= span
+            ck = coord[:, k] + dk
+            if per[k]:
+                ck = (ck + grid.ncell[k]) % grid.ncell[k]
+            else:
+                ok &= (ck >= 0) & (ck < grid.ncell[k])
+                ck = np.clip(ck, 0, grid.ncell[k] - 1)
+            g2 += gap(dk, u[:, k], grid.cell_size[k]) ** 2
+            base = base * grid.ncell[k] + ck
+        ok &= g2 < radius**2
+        rem = np.sqrt(np.maximum(radius**2 - g2, 0.0))
+        for d in range(-SUBCELLS, SUBCELLS + 1):
+            cl = coord[:, last] + d
+            inside = ok & (gap(d, u[:, last], grid.cell_size[last]) < rem)
+            if per[last]:
+                cl = (cl + grid.ncell[last]) % grid.ncell[last]
+            else:
+                inside &= (cl >= 0) & (cl < grid.ncell[last])
+                cl = np.clip(cl, 0, grid.ncell[last] - 1)
+            cand += np.where(inside, occ[base * grid.ncell[last] + cl], 0)
+    return cand - 1  # self
+
+
 def _pair_stats(ps, nl, box, h, radius) -> dict:
     """Branch fractions of the pairs of the force pass (fluid rows), and the candidates
     the cell search examines per listed pair."""
-    from solver.neighbours import CellGrid
     kind, count, nbr = ps.kind, nl.count, nl.nbr
     rows = np.nonzero(kind == 0)[0]
     cnt = count[rows].astype(np.int64)
@@ -384,23 +429,7 @@ def _pair_stats(ps, nl, box, h, radius) -> dict:
         if box.periodic[k]:
             d[:, k] -= box.length[k] * np.floor(d[:, k] / box.length[k] + 0.5)
     q = np.sqrt((d * d).sum(1)) / h
-    grid = CellGrid.fit(ps.x, box, radius)
-    cell, coord = grid.cells(ps.x)
-    occ = np.bincount(cell, minlength=int(np.prod(grid.ncell)))
-    cand = np.zeros(ps.n, np.int64)
-    for off in range(3 ** ps.dim):
-        o, ok, nc = off, np.ones(ps.n, bool), np.zeros(ps.n, np.int64)
-        for k in range(ps.dim):
-            ck = coord[:, k] + (o % 3 - 1)
-            o //= 3
-            if grid.periodic[k]:
-                ck = (ck + grid.ncell[k]) % grid.ncell[k]
-            else:
-                ok &= (ck >= 0) & (ck < grid.ncell[k])
-                ck = np.clip(ck, 0, grid.ncell[k] - 1)
-            nc = nc * grid.ncell[k] + ck
-        cand += np.where(ok, occ[nc], 0)
-    cand -= 1  # self
+    cand = _candidates(ps.x, box, radius)
     n_pairs = int(count.sum())
     noslip = np.ones(ps.n, bool)  # (slip walls: none in these cases' walls)
     return {"f1": float((q < 1).mean()) if q.size else 0.0, "f2": float((q < 2).mean()) if q.size else 0.0,
@@ -484,7 +513,6 @@ def time_case(name: str, threads: list[int], steps: int, repeats: int) -> dict:
     steps_per_output = max(cfg.output_interval / dt_, 1.0)
     io_per_step = snap_s / steps_per_output + ckpt_s / cfg.checkpoint_every
     dim = cfg.dim
-    nper = int(np.sum(cfg.box.periodic))
     flags = {"continuity": scheme.continuity, "shifting": cfg.shifting is not None,
              "viscosity": bool(cfg.viscosity), "morris": cfg.viscosity_model == "morris",
              "walls": bool((ps.kind == 1).any()),
@@ -511,7 +539,7 @@ def time_case(name: str, threads: list[int], steps: int, repeats: int) -> dict:
         for p, tname in timer_of.items():
             if tname not in med or med[tname] <= 0:
                 continue
-            model = pair_model(p, dim, nper, {**stats, "cand": stats["cand_per_pair"]}, flags)
+            model = pair_model(p, dim, stats, flags)
             n_pairs = pass_pairs[p]
             rows = ps.n if p in ("fill_list", "summation_density") else n_fluid
             s = med[tname]
