@@ -70,14 +70,16 @@ def evaluate(rundir, scene) -> dict:
     m0, m1 = late[0]["mass"], late[-1]["mass"]
     m_in = m1.get("inlet", 0.0) - m0.get("inlet", 0.0)
     m_out = -(m1.get("outlet", 0.0) - m0.get("outlet", 0.0))
-    # time-mean outlet-near profile over the late snapshots
+    # time-mean outlet-near profile error over the late snapshots, per layer of dx: each
+    # particle against the parabola at its own height (at the bin centre instead, the
+    # parabola's wall slope 6 U / H turned the near-wall particles' offset from the centre
+    # into a 1-2 % "error" of its own)
     eta = np.concatenate([r["eta"] for r in late])
-    un = np.concatenate([r["u_near"] for r in late])
+    res = np.concatenate([r["u_near"] for r in late]) - 6 * U * eta * (1 - eta)
     bins = np.linspace(0, 1, int(round(H / scene.dx)) + 1)
     idx = np.clip(np.digitize(eta, bins) - 1, 0, len(bins) - 2)
-    mean_u = np.array([un[idx == b].mean() for b in range(len(bins) - 1)])
-    centres = 0.5 * (bins[1:] + bins[:-1])
-    prof_err = float(np.abs(mean_u - 6 * U * centres * (1 - centres)).max() / (1.5 * U))
+    mean_res = np.array([res[idx == b].mean() for b in range(len(bins) - 1)])
+    prof_err = float(np.abs(mean_res).max() / (1.5 * U))
     n = np.array([r["n_fluid"] for r in steady])
     layer = int(round(H / scene.dx))
     pp = np.array([r["p_probe"] for r in late])
