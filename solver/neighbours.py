@@ -230,8 +230,6 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
                     s0, s1 = start[base + c + dlo], start[base + c + dhi + 1]
                 for s in range(s0, s1):
                     j = order[s]
-                    if j == i or passive_s[s]:
-                        continue
                     d = xi0 - xs[s, 0]
                     if per0 and abs(d) > half0:
                         d -= length[0] * math.floor(d / length[0] + 0.5)
@@ -246,10 +244,12 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
                         if per2 and abs(d) > half2:
                             d -= length[2] * math.floor(d / length[2] + 0.5)
                         r2 += d * d
-                    if r2 < r2max:
-                        if cnt < cap:
-                            nbr[i, cnt] = j
-                        cnt += 1
+                    # branch-free: every candidate is written at the next free slot and
+                    # kept by advancing the count past it; about half the candidates are
+                    # in range, so a branch on the distance was mispredicted half the time
+                    if cnt < cap:
+                        nbr[i, cnt] = j
+                    cnt += (r2 < r2max) & (j != i) & (passive_s[s] == 0)
         count[i] = cnt
 
 
