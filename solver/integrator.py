@@ -22,10 +22,10 @@ from .terms.eos import apply_eos
 from .terms.shifting import apply_shift
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
     n, dim = x.shape
-    for i in range(n):
+    for i in nb.prange(n):
         for k in range(dim):
             if kind[i] == 0:
                 v[i, k] += 0.5 * dt * a[i, k]
@@ -36,13 +36,33 @@ def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
             v_eval[i, k] = v[i, k] + 0.5 * dt * a[i, k] if kind[i] == 0 else v[i, k]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _correct(v, a, kind, dt):
     n, dim = v.shape
-    for i in range(n):
+    for i in nb.prange(n):
         if kind[i] == 0:
             for k in range(dim):
                 v[i, k] += 0.5 * dt * a[i, k]
+
+
+@nb.njit(cache=True, parallel=True)
+def _density_predict(rho, drho, kind, dt, rho_n, drho_n):
+    """Heun predictor of the continuity density, rho* = rho^n + dt drho^n (fluid), keeping
+    rho^n and drho^n for the corrector."""
+    for i in nb.prange(rho.size):
+        rho_n[i] = rho[i]
+        drho_n[i] = drho[i]
+        if kind[i] == 0:
+            rho[i] += dt * drho[i]
+
+
+@nb.njit(cache=True, parallel=True)
+def _density_correct(rho, drho, kind, dt, rho_n, drho_n, m, vol):
+    """rho^{n+1} = rho^n + dt/2 (drho^n + drho^{n+1}) (fluid); V = m / rho (all)."""
+    for i in nb.prange(rho.size):
+        if kind[i] == 0:
+            rho[i] = rho_n[i] + 0.5 * dt * (drho_n[i] + drho[i])
+        vol[i] = m[i] / rho[i]
 
 
 class PredictorCorrector:
@@ -68,16 +88,14 @@ class PredictorCorrector:
             a = ps.extra["a"]
             v_eval = ps.v + np.where(ps.kind[:, None] == 0, 0.5 * dt * a, 0.0)
         if self.scheme.continuity:
-            fluid = ps.kind == 0
-            rho_n, drho_n = ps.rho.copy(), ps.extra["drho"].copy()
-            ps.rho[fluid] += dt * drho_n[fluid]
+            rho_n, drho_n = np.empty_like(ps.rho), np.empty_like(ps.rho)
+            _density_predict(ps.rho, ps.extra["drho"], ps.kind, dt, rho_n, drho_n)
         ev = self.scheme.evaluate(ps, v_eval)
         _correct(ps.v, ps.extra["a"], ps.kind, dt)
         if self.scheme.continuity:
-            ps.rho[fluid] = rho_n[fluid] + 0.5 * dt * (drho_n[fluid] + ps.extra["drho"][fluid])
+            _density_correct(ps.rho, ps.extra["drho"], ps.kind, dt, rho_n, drho_n, ps.m, ps.vol)
             ph = cfg.phases
             apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
-            np.divide(ps.m, ps.rho, out=ps.vol)
         if cfg.shifting is not None:
             self._shift(ps, ev, dt)
         return ev

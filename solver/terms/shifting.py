@@ -24,11 +24,11 @@ def shifting_weight(w_ab, w_dx, A, n):
     return 1.0 + A * q ** n
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def apply_shift(x, v, kind, gradc, gradv, coeff, cap, correct_velocity):
     """x_a += dr_a = -coeff grad C_a, |dr_a| <= cap; v_a += grad(v)_a . dr_a."""
     n, dim = x.shape
-    for i in range(n):
+    for i in nb.prange(n):
         if kind[i] != 0:
             continue
         dr2 = 0.0
