@@ -8,9 +8,9 @@ to 1 %; parasitic |u|max mu / sigma < 1e-3 after 10 capillary times sqrt(rho R^3
 
 The jump is compared with Laplace's law for the drop as it is at the end, sigma / R
 with R = sqrt(A / pi) from the drop's area A = sum_a V_a: in the weakly compressible
-model the drop is compressed by the jump itself (Delta rho / rho = Delta p / (rho c^2),
-1.3 % in area at c = 20, which is what ``area_error`` measures), so its radius is
-0.7 % below R_eq. ``laplace_error_R_eq`` keeps the comparison with sigma / R_eq.
+model the drop is compressed by the jump itself (Delta rho / rho = Delta p / (rho c^2):
+0.66 % in area at the scene's c = 30, 1.5 % at c = 20; ``area_error`` measures it), so
+its radius is 0.3 % below R_eq. ``laplace_error_R_eq`` keeps the comparison with sigma / R_eq.
 The same module runs ``square-droplet-1000`` (density and viscosity ratio 1000).
 """
 
