@@ -31,3 +31,29 @@ def test_pass_cache_keys_are_the_same_in_two_processes():
     first, second = closure_keys(), closure_keys()
     assert len(first) == 7
     assert first == second
+
+
+def test_cache_directory_follows_the_sources(tmp_path, monkeypatch):
+    """An edit anywhere in the package (a kernel, say, inlined by a pass in another file)
+    must give a new cache directory: Numba alone checks only the pass's own file."""
+    import numba
+
+    from solver.jit_cache import source_key, use_source_keyed_cache
+
+    pkg = tmp_path / "pkg"
+    (pkg / "terms").mkdir(parents=True)
+    (pkg / "kernels.py").write_text("A = 1\n")
+    (pkg / "terms" / "pair.py").write_text("B = 2\n")
+    key = source_key([pkg])
+    assert source_key([pkg]) == key
+    (pkg / "terms" / "pair.py").write_text("B = 3\n")
+    assert source_key([pkg]) != key
+
+    monkeypatch.setattr(numba.config, "CACHE_DIR", numba.config.CACHE_DIR)
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    path = use_source_keyed_cache([pkg], "pkg")
+    assert path == tmp_path / "cache" / "airblast" / "numba" / f"pkg-{source_key([pkg])}"
+    assert numba.config.CACHE_DIR == str(path)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
+    assert use_source_keyed_cache([pkg], "pkg") is None  # the user's choice stands
