@@ -25,35 +25,33 @@ QUINTIC_NORM = {1: 1.0 / 120.0, 2: 7.0 / (478.0 * math.pi), 3: 1.0 / (120.0 * ma
 
 @nb.njit(cache=True, inline="always")
 def quintic_w(r, h, norm):
-    """Quintic spline W(r, h), paper eq 2; ``norm`` = sigma_d / h^d."""
+    """Quintic spline W(r, h), paper eq 2; ``norm`` = sigma_d / h^d.
+
+    Branch-free: the (k - q)_+ terms are clamped at 0 instead of tested. Once the
+    particles leave the lattice, which branch a neighbour takes is random and a
+    mispredicted branch per pair cost more than the two polynomial terms it skipped
+    (measured: the density-gradient pass doubled in time over 400 Taylor-Green steps)."""
     q = r / h
-    if q >= 3.0:
-        return 0.0
-    t3 = 3.0 - q
+    t3 = max(3.0 - q, 0.0)
+    t2 = max(2.0 - q, 0.0)
+    t1 = max(1.0 - q, 0.0)
     w = t3 * t3 * t3 * t3 * t3
-    if q < 2.0:
-        t2 = 2.0 - q
-        w -= 6.0 * t2 * t2 * t2 * t2 * t2
-        if q < 1.0:
-            t1 = 1.0 - q
-            w += 15.0 * t1 * t1 * t1 * t1 * t1
+    w -= 6.0 * t2 * t2 * t2 * t2 * t2
+    w += 15.0 * t1 * t1 * t1 * t1 * t1
     return norm * w
 
 
 @nb.njit(cache=True, inline="always")
 def quintic_dw(r, h, norm):
-    """dW/dr of the quintic spline (eq 2), <= 0; ``norm`` = sigma_d / h^d."""
+    """dW/dr of the quintic spline (eq 2), <= 0; ``norm`` = sigma_d / h^d. Branch-free
+    like :func:`quintic_w`."""
     q = r / h
-    if q >= 3.0:
-        return 0.0
-    t3 = 3.0 - q
+    t3 = max(3.0 - q, 0.0)
+    t2 = max(2.0 - q, 0.0)
+    t1 = max(1.0 - q, 0.0)
     d = -5.0 * t3 * t3 * t3 * t3
-    if q < 2.0:
-        t2 = 2.0 - q
-        d += 30.0 * t2 * t2 * t2 * t2
-        if q < 1.0:
-            t1 = 1.0 - q
-            d -= 75.0 * t1 * t1 * t1 * t1
+    d += 30.0 * t2 * t2 * t2 * t2
+    d -= 75.0 * t1 * t1 * t1 * t1
     return norm * d / h
 
 
