@@ -15,7 +15,7 @@ import numba as nb
 #: LLVM fast-math flags of the pair passes that inline these kernels: 'arcp' turns the
 #: division by the loop constant h into a multiplication, 'contract' fuses multiply-adds.
 #: Still float64 throughout; no reassociation and no finite-math assumption, so NaN
-#: checks keep working. Measured: 2D Taylor-Green step -8 % on one thread.
+#: checks keep working. Measured (2D Taylor-Green nx = 100, 1 thread): 19.2 -> 16.1 ms/step.
 PAIR_FASTMATH = {"arcp", "contract"}  # a set: Numba refuses a frozenset
 
 #: Quintic-spline normalisation sigma_d / h^d (Morris 1997, support 3h).

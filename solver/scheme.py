@@ -251,7 +251,7 @@ class Scheme:
         if cfg.permeable:
             from .boundaries.permeable import PermeableBoundaries
             self.boundaries = PermeableBoundaries(cfg.permeable, cfg.dim, cfg.dx, self.radius,
-                                                  cfg.phases, kern.w, cfg.h, self.norm)
+                                                  cfg.phases, kern.id, cfg.h, self.norm)
 
     def neighbours(self, ps: ParticleSet) -> NeighbourList:
         # the previous evaluation's list is dead once a new one is asked for: reuse its memory

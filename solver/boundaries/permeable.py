@@ -36,6 +36,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..config import PermeablePatch
+from ..kernels import kernel_w
 from ..neighbours import min_image
 from ..parallel.comm import SerialComm
 from ..particles import Kind, ParticleSet
@@ -46,8 +47,9 @@ INLET, OUTLET = 0, 1
 
 
 @nb.njit(cache=True)
-def _record(markers, x, v, p, kind, nbr, count, h, norm, length, periodic, w, out_v, out_p, out_sw):
-    """Shepard interpolation of fluid v, p at each marker row."""
+def _record(markers, x, v, p, kind, nbr, count, h, norm, length, periodic, kid, out_v, out_p, out_sw):
+    """Shepard interpolation of fluid v, p at each marker row; ``kid`` the kernel's number
+    (a dispatcher argument would make Numba's cache miss in every process: kernels.kernel_w)."""
     dim = x.shape[1]
     for q in range(markers.size):
         i = markers[q]
@@ -63,7 +65,7 @@ def _record(markers, x, v, p, kind, nbr, count, h, norm, length, periodic, w, ou
             for k in range(dim):
                 d = min_image(x[i, k] - x[j, k], k, length, periodic)
                 r2 += d * d
-            wij = w(math.sqrt(r2), h, norm)
+            wij = kernel_w(kid, math.sqrt(r2), h, norm)
             sw += wij
             sp += p[j] * wij
             for k in range(dim):
@@ -79,12 +81,12 @@ class PermeableBoundaries:
     """Markers and buffers of every permeable patch of a run."""
 
     def __init__(self, patches: tuple[PermeablePatch, ...], dim: int, dx: float, radius: float,
-                 phases, kernel_w, h: float, norm: float):
+                 phases, kernel_id: int, h: float, norm: float):
         self.patches = patches
         self.dim, self.dx, self.radius = dim, dx, radius
         self.layers = int(math.ceil(radius / dx - 1e-9))
         self.phases = phases
-        self.w, self.h, self.norm = kernel_w, h, norm
+        self.kernel_id, self.h, self.norm = kernel_id, h, norm
         self.dt = 0.0
         self.time = 0.0  # of the evaluation (set by the scheme): inlet ramps
         self._trees: dict[int, tuple[cKDTree, np.ndarray]] = {}
@@ -220,7 +222,7 @@ class PermeableBoundaries:
         rec_p = np.zeros(mk.size)
         sw = np.zeros(mk.size)
         _record(mk, ps.x, v_eval, ps.p, ps.kind, nl.nbr, nl.count, self.h, self.norm,
-                box.length, box.periodic, self.w, rec_v, rec_p, sw)
+                box.length, box.periodic, self.kernel_id, rec_v, rec_p, sw)
         patch = ps.extra["patch"][mk]
         u_imp, p_ref, u_ref = ps.extra["u_imposed"], ps.extra["p_ref"], ps.extra["u_ref"]
         for ip, pt in enumerate(self.patches):
