@@ -381,10 +381,8 @@ def _candidates(x, box, radius) -> np.ndarray:
     n, dim = x.shape
     grid = CellGrid.fit(x, box, radius, SUBCELLS)
     cell, coord = grid.cells(x)
-    xw = x - grid.lo
+    u = grid.offsets(x, coord)
     per = grid.periodic
-    xw[:, per] -= grid.length[per] * np.floor(xw[:, per] / grid.length[per])
-    u = np.clip(xw - coord * grid.cell_size, 0.0, grid.cell_size)
     occ = np.bincount(cell, minlength=int(np.prod(grid.ncell)))
     gap = np.vectorize(_gap.py_func)
     span, last = 2 * SUBCELLS + 1, dim - 1

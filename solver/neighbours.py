@@ -136,6 +136,14 @@ class CellGrid:
         """Linear cell index (N,) and integer cell coordinates (N, dim)."""
         return _cell_index(x, self.lo, 1.0 / self.cell_size, self.ncell, self.periodic, self.length)
 
+    def offsets(self, x: np.ndarray, coord: np.ndarray) -> np.ndarray:
+        """Offset of each particle in its cell (N, dim), periodic axes folded as in
+        _cell_index; ``coord`` from :meth:`cells`."""
+        xw = x - self.lo
+        per = self.periodic
+        xw[:, per] -= self.length[per] * np.floor(xw[:, per] / self.length[per])
+        return np.clip(xw - coord * self.cell_size, 0.0, self.cell_size)
+
 
 def cell_order(x: np.ndarray, box: Box, radius: float) -> np.ndarray:
     """Permutation that sorts particles by cell (stable), for memory locality."""
@@ -292,10 +300,7 @@ def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
     grid = CellGrid.fit(x, box, radius, SUBCELLS)
     cell, coord = grid.cells(x)
     order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
-    # offset of each particle in its cell (periodic axes folded, as in _cell_index)
-    xw = x - grid.lo
-    xw[:, grid.periodic] -= grid.length[grid.periodic] * np.floor(xw[:, grid.periodic] / grid.length[grid.periodic])
-    u = np.clip(xw - coord * grid.cell_size, 0.0, grid.cell_size)
+    u = grid.offsets(x, coord)
     xs = np.ascontiguousarray(x[order])
     passive_s = passive[order]
     n = len(x)
