@@ -28,14 +28,17 @@
 #   to leave the lip by itself.
 # - inlet velocities are ramped over 10 us (boundaries[*].velocity.ramp) from gas at
 #   rest, so the start is a flow acceleration instead of a 100 m/s impulse.
-# - the run is 90 us of physical time [13 ms], about 1,080 steps: the gas streams are
-#   established and shear the sheet, whose tip leaves the lip and is stretched to
-#   z = 0.6 mm; no statistically steady state is reached (the paper averages over
-#   ~10 ms). This viscous sheet (Oh ~ 1) has a viscous time rho_l h^2 / mu_l ~ 1 ms, so
-#   the run ends at the threshold of the first detachment: measured, one 5-particle
-#   fragment (D = 2.1 dx) cut off the sheet tip at 86 us in one run, none in another
-#   (the CI's, whose packing differs at round-off). Statistics of many droplets need
-#   ~10^4 steps (about 1 h here), beyond the 15-minute budget of the tiny DAG.
+# - the run is 140 us of physical time [13 ms], about 1,700 steps: the gas streams are
+#   established and shear the sheet, whose tip leaves the lip, is stretched and reaches
+#   the outlet at ~118 us. This viscous sheet (Oh ~ 1, viscous time rho_l h^2 / mu_l
+#   ~ 1 ms) sheds its first droplet at ~98 us; from 136 us on 4-12 detached droplets of
+#   D = 2-3.8 dx are in flight in each snapshot (measured: 142 droplet sightings in the
+#   snapshots to 166 us). No statistically steady state is reached (the paper averages
+#   over ~10 ms), and droplets this small are resolved by a few particles: the
+#   statistics show the pipeline working, not the paper's spectra. The same run, taken
+#   on, stopped at 166 us when a gas particle of the swirling stream went through the
+#   3-dx slip wall of the cavity beside the outlet (a diverging run stops and keeps its
+#   checkpoint): 140 us keeps a margin below that.
 name: tiny_nozzle
 dim: 3
 dx: 1.0e-4
@@ -57,7 +60,7 @@ physics:
   density: summation
   surface_tension: true
 time:
-  t_end: 9.0e-5
+  t_end: 1.4e-4
   output_interval: 2.0e-6
 output:
   checkpoint_every: 200

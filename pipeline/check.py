@@ -74,11 +74,11 @@ def checks(root) -> dict[str, tuple[bool, str]]:
                     f"mass balance {rel:.1e} (< 1e-9)")
 
     def droplets():
-        # the CCL must find the liquid in every snapshot; detached droplets are reported,
-        # not required: the tiny run reaches only the first fragment (see its scene), and
-        # whether one 5-particle piece is cut at 86 us is no test of the pipeline
+        # the CCL finds the liquid in every snapshot, and the sheet has shed detached
+        # droplets (the tiny run: several in flight from ~136 us on, see its scene)
         d = droplet_statistics(root / "post/droplets.h5")
-        return d["snapshots"] > 0 and d["min_structures"] >= 1, json.dumps(d)
+        ok = d["snapshots"] > 0 and d["min_structures"] >= 1 and d["per_snapshot_max"] >= 2
+        return ok, json.dumps(d)
 
     def tree():
         t = tree_statistics(root / "post/tree.h5")

@@ -5,7 +5,8 @@
   velocity profile, outlet pressure) and record the others from the fluid by Shepard
   interpolation. They are nobody's neighbour (``passive`` in the neighbour search).
 - buffer particles (kind 2) in layers of thickness >= R behind the markers take the
-  state of their marker (``marker_id``), are convected, and get no source terms.
+  velocity and pressure of their marker (``marker_id``), with the density of their own
+  phase at that pressure, are convected, and get no source terms.
   Inlet: a buffer crossing the marker plane becomes fluid and a new buffer (new id)
   is created one buffer thickness upstream. Outlet: fluid crossing becomes buffer,
   deleted once R beyond the markers.
@@ -41,7 +42,7 @@ from ..neighbours import min_image
 from ..parallel.comm import SerialComm
 from ..particles import Kind, ParticleSet
 from ..ramps import ramp_factor
-from ..terms.walls import eos_density
+from ..terms.eos import apply_inverse_eos, eos_density
 
 INLET, OUTLET = 0, 1
 
@@ -257,7 +258,11 @@ class PermeableBoundaries:
                 ps.rho[r] = eos_density(ps.p[r], rho0, c, ph.gamma[k], ph.p_back[k])
         if sync is not None:
             sync((ps.v, ps.p, ps.rho))
-        # buffers take their marker's state
+        # buffers take their marker's velocity and pressure, and their density from that
+        # pressure through their own phase's EOS: a liquid particle leaving by a gas
+        # outlet that took the marker's gas density got a volume m / rho ~ 100 times its
+        # own (93,000 x where the gas EOS clipped), and its pressure force blew the tiny
+        # nozzle up when its sheet reached the outlet (measured, 120 us)
         buf = np.nonzero(ps.kind == Kind.BUFFER)[0]
         if buf.size:
             order = np.argsort(ps.id[mk])
@@ -265,6 +270,6 @@ class PermeableBoundaries:
             src = mk[order][np.clip(pos, 0, mk.size - 1)]
             ps.v[buf] = ps.v[src]
             ps.p[buf] = ps.p[src]
-            ps.rho[buf] = ps.rho[src]
+            apply_inverse_eos(buf, ps.p, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.rho)
             ps.vol[buf] = ps.m[buf] / ps.rho[buf]
             v_eval[buf] = ps.v[buf]

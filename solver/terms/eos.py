@@ -19,6 +19,27 @@ def cole_pressure(rho, rho0, c, gamma, p_back):
 
 
 @nb.njit(cache=True, inline="always")
+def eos_density(p, rho0, c, gamma, p_back):
+    """Eq 7 solved for rho; clipped at 1e-3 rho0 so a strong suction stays finite."""
+    if gamma == 1.0:
+        rho = rho0 + (p - p_back) / (c * c)
+    else:
+        base = 1.0 + gamma * (p - p_back) / (rho0 * c * c)
+        rho = rho0 * base ** (1.0 / gamma) if base > 0.0 else 0.0
+    return max(rho, 1e-3 * rho0)
+
+
+@nb.njit(cache=True)
+def apply_inverse_eos(idx, p, phase, rho0, c, gamma, p_back, rho):
+    """rho of the particles ``idx`` from their pressure by eq 7 inverted, each with its
+    own phase's data."""
+    for q in range(idx.size):
+        i = idx[q]
+        k = phase[i]
+        rho[i] = eos_density(p[i], rho0[k], c[k], gamma[k], p_back[k])
+
+
+@nb.njit(cache=True, inline="always")
 def effective_sound_speed(rho, rho0, c, gamma):
     """c_eff = sqrt(dp/drho) = c sqrt((rho / rho0)^(gamma - 1))  (eq 8)."""
     if gamma == 1.0:

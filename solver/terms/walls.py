@@ -33,17 +33,7 @@ import numba as nb
 
 from ..kernels import PAIR_FASTMATH, kernel_w
 from ..neighbours import separation
-
-
-@nb.njit(cache=True, inline="always")
-def eos_density(p, rho0, c, gamma, p_back):
-    """Eq 7 solved for rho; clipped at 1e-3 rho0 so a strong suction stays finite."""
-    if gamma == 1.0:
-        rho = rho0 + (p - p_back) / (c * c)
-    else:
-        base = 1.0 + gamma * (p - p_back) / (rho0 * c * c)
-        rho = rho0 * base ** (1.0 / gamma) if base > 0.0 else 0.0
-    return max(rho, 1e-3 * rho0)
+from .eos import eos_density
 
 
 def make_wall_state(kernel_id: int, dim: int):

@@ -107,3 +107,24 @@ def test_inflow_creates_new_ids_and_balances_mass(tmp_path):
     # fluid mass now = initial + in - out, exactly (constant particle masses)
     fl0 = ps0.kind == Kind.FLUID
     assert ps.m[fl].sum() == pytest.approx(ps0.m[fl0].sum() + mass["inlet"] + mass["outlet"], rel=1e-12)
+
+
+def test_buffer_of_another_phase_keeps_its_own_density(tmp_path):
+    """A particle of another phase leaving by an outlet (the tiny nozzle's liquid sheet at
+    its gas outlet) takes the marker's pressure but its own phase's density: with the
+    marker's density its volume m / rho was 100 x its own here."""
+    from solver.scheme import Scheme
+    from pipeline.solve import solver_config
+    d = _channel()
+    d["phases"].append({"name": "heavy", "rho0": 100.0, "mu": 0.1, "gamma": 7.0, "c": 30.0})
+    scene, p = _load(tmp_path, d)
+    ps = initial_particles(scene, p)
+    sch = Scheme(solver_config(scene))
+    out = np.nonzero((ps.kind == Kind.BUFFER) & (ps.extra["patch"] == 1))[0]
+    ps.phase[out[::2]] = 1
+    nl = sch.neighbours(ps)
+    sch.boundaries.impose(ps, nl, ps.v.copy(), sch.cfg.box)
+    heavy, light = out[::2], out[1::2]
+    assert np.allclose(ps.p[heavy], ps.p[light].mean(), atol=1e-9)  # the outlet's p = 0
+    assert np.allclose(ps.rho[heavy], 100.0) and np.allclose(ps.rho[light], 1.0)
+    assert np.allclose(ps.vol[heavy], ps.m[heavy] / 100.0)
