@@ -164,6 +164,7 @@ rule estimate:
     input: scene=SCENE, particles=f"{R}/lattice/particles.h5"
     output: f"{R}/estimate.json"
     log: f"{R}/logs/estimate.log"
+    benchmark: f"{R}/benchmarks/estimate.tsv"
     shell: "airblast estimate {input.scene} --particles {input.particles} --out {output} > {log} 2>&1"
 
 
@@ -172,4 +173,5 @@ rule report:
            expand(f"{R}/post/{{stage}}.h5", stage=POST)
     output: report(f"{R}/report/report.html", category="report"), f"{R}/report/report.md"
     log: f"{R}/logs/report.log"
+    benchmark: f"{R}/benchmarks/report.tsv"
     shell: "airblast report {R} --scene {SCENE} --out {R}/report > {log} 2>&1"
