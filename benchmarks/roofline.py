@@ -86,21 +86,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 
-#: name -> (scene file, overrides, description). Resolutions: dx = 1 / N (the reference
-#: length of the three validation cases is 1 m).
-CASES = {
-    "taylor-green-2d": ("config/validation/taylor-green.yaml", {"dx": 1 / 100},
-                        "2D Taylor-Green, nx = 100 (10,000 particles), delta+-SPH"),
-    "taylor-green-2d-large": ("config/validation/taylor-green.yaml", {"dx": 1 / 400},
-                              "2D Taylor-Green, nx = 400 (160,000 particles; beyond L3)"),
-    "shear-wave-3d": ("config/validation/shear-wave.yaml", {"dx": 1 / 40},
-                      "3D periodic shear wave, N = 40 (16,000 particles), summation + Morris"),
-    "dam-break-2d": ("config/validation/dam-break.yaml", {"dx": 1 / 100},
-                     "2D dam break, 100 across the column (20,000 fluid + walls)"),
-    "tiny-nozzle-3d": ("config/tiny_nozzle.yaml",
-                       {"initial": {"fill": "file", "path": str(ROOT / "results/tiny_nozzle/lattice/particles.h5")}},
-                       "3D tiny nozzle (two phases, surface tension, walls, 5 permeable patches)"),
-}
+from cases import CASES  # noqa: E402  (benchmarks/cases.py; benchmarks/ is not a package)
+
 DEFAULT_CASES = ["taylor-green-2d", "taylor-green-2d-large", "shear-wave-3d"]
 
 
@@ -450,8 +437,8 @@ def time_case(name: str, threads: list[int], steps: int, repeats: int) -> dict:
     from solver.parallel.domain import Domain
     from solver.run import threads_for
 
-    path, over, desc = CASES[name]
-    path = ROOT / path
+    c = CASES[name]
+    path, over, desc = ROOT / c["scene"], c["over"], c["about"]
     sc, ps, patches = prepare(load_scene(path, over), path)
     cfg = solver_config(sc, patches)
     dom = Domain(cfg)
@@ -472,10 +459,18 @@ def time_case(name: str, threads: list[int], steps: int, repeats: int) -> dict:
         scheme.time = 0.0
         ev = integ.start(ps)  # compiles / loads the JIT cache: not timed
         dt_, _ = scheme.dt(ev)
-        integ.step(ps, dt_)  # a first step too (the integrator's kernels)
+        ev = integ.step(ps, dt_)  # a first step too (the integrator's kernels)
+        t_sim = dt_
+        for k in range(c["warmup"]):  # untimed: the particles as a run has them (cases.py)
+            if k % cfg.sort_every == 0:
+                ps.reorder(cell_order(ps.x, cfg.box, scheme.radius))
+            dt_, _ = scheme.dt(ev)
+            scheme.time = t_sim + dt_
+            ev = integ.step(ps, dt_)
+            t_sim += dt_
+        dt_, _ = scheme.dt(ev)
         stats = _pair_stats(ps, ev.nl, cfg.box, cfg.h, scheme.radius)
         per: dict[int, list[dict]] = {t: [] for t in threads}
-        t_sim = dt_
         for rep in range(repeats):
             for thr in threads:  # interleaved
                 nb.set_num_threads(thr)
@@ -524,6 +519,7 @@ def time_case(name: str, threads: list[int], steps: int, repeats: int) -> dict:
     n_fluid = int((ps.kind == 0).sum())
     out = {"case": name, "description": desc, "dim": dim, "n_particles": ps.n, "n_fluid": n_fluid,
            "flags": flags, "pair_stats": stats, "steps_per_repeat": steps, "repeats": repeats,
+           "warmup_steps": c["warmup"],
            "dt": dt_, "threads_used_by_run": threads_for(ps.n),
            "io": {"snapshot_s": snap_s, "checkpoint_s": ckpt_s, "snapshot_bytes": snap_bytes,
                   "steps_per_output": steps_per_output, "checkpoint_every": cfg.checkpoint_every,

@@ -12,8 +12,10 @@ What it runs:
   2D Taylor-Green of 160,000 particles and the 3D tiny nozzle, when
   `results/tiny_nozzle/lattice/particles.h5` exists) as a whole solver process
   (`pipeline.solve.solve`, the code path of `airblast solve`, with `--max-steps`) on
-  1 and 2 threads, interleaved over the repeats; time per step excludes the first step
-  (JIT cache load); particle-steps/s and pair evaluations/s as RunStats counts them;
+  1 and 2 threads, interleaved over the repeats, each going on (`--restart`) from a
+  copy of one untimed warm-up run of the case's `warmup` steps (benchmarks/cases.py), so
+  the timing sees particles as a run has them, not the initial lattice; time per step
+  excludes the first step (JIT cache load); particle-steps/s and pair evaluations/s as RunStats counts them;
   peak resident memory of the process;
 - memory per particle: the growth of peak RSS between two sizes of the same case
   (interpreter, Numba and JIT code cancel), against `airblast estimate`'s model;
@@ -29,7 +31,7 @@ Regression check: the most recent earlier suite_*.json of the same mode (default
 time per step exceeds the baseline's by more than --threshold (10 %) is flagged: the
 flag is printed and stored under "regressions" with both runs' load averages, since a
 flag on a loaded machine (load above the 2 cores) may be the load, not the code; with
---fail-on-regression the exit code is 1. Cases whose particle count or step count
+--fail-on-regression the exit code is 1. Cases whose particle count, step count or warm-up
 differ from the baseline's are not compared.
 
 Not a test: timings depend on the machine and its load (the load average is stored
@@ -43,6 +45,7 @@ import datetime as dt
 import json
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -52,32 +55,17 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-TINY_PARTICLES = ROOT / "results/tiny_nozzle/lattice/particles.h5"
+sys.path.insert(0, str(HERE))
+from cases import CASES as BENCH  # noqa: E402  (benchmarks/ is not a package)
 
-#: case -> scene, overrides, steps (default, --full), the roofline.py case of its stages.
-#: Resolutions: dx = 1 / N (the validation cases' reference length is 1 m).
-CASES = {
-    "taylor-green-2d": {"scene": "config/validation/taylor-green.yaml", "over": {"dx": 1 / 100},
-                        "steps": (30, 100), "roofline": "taylor-green-2d",
-                        "about": "2D Taylor-Green nx = 100, delta+-SPH, periodic"},
-    "shear-wave-3d": {"scene": "config/validation/shear-wave.yaml", "over": {"dx": 1 / 40},
-                      "steps": (6, 20), "roofline": "shear-wave-3d",
-                      "about": "3D periodic shear wave N = 40, summation density, Morris viscosity"},
-    "dam-break-2d": {"scene": "config/validation/dam-break.yaml", "over": {"dx": 1 / 100},
-                     "steps": (30, 100), "roofline": "dam-break-2d",
-                     "about": "2D dam break, 100 particles across the column, walls, gravity"},
-    "tiny-nozzle-3d": {"scene": "config/tiny_nozzle.yaml",
-                       "over": {"initial": {"fill": "file", "path": str(TINY_PARTICLES)}},
-                       "steps": (None, 6), "roofline": "tiny-nozzle-3d", "needs": TINY_PARTICLES,
-                       "about": "3D tiny nozzle: two phases, surface tension, walls, 5 permeable patches"},
-}
-#: --full adds a larger Taylor-Green (beyond the L3 cache); the tiny nozzle (steps None
-#: above) runs only with --full: its process takes ~30 s on this machine
-FULL_CASES = {
-    "taylor-green-2d-large": {"scene": "config/validation/taylor-green.yaml", "over": {"dx": 1 / 400},
-                              "steps": (None, 10), "roofline": "taylor-green-2d-large",
-                              "about": "2D Taylor-Green nx = 400 (160,000 particles)"},
-}
+#: case -> the shared case (benchmarks/cases.py: scene, overrides, warm-up) and the timed
+#: steps (default, --full); the roofline.py case of its stages has the same name
+CASES = {name: {**BENCH[name], "steps": steps} for name, steps in (
+    ("taylor-green-2d", (30, 100)), ("shear-wave-3d", (6, 20)), ("dam-break-2d", (30, 100)),
+    # the tiny nozzle (steps None) runs only with --full: its process takes ~30 s here
+    ("tiny-nozzle-3d", (None, 6)))}
+#: --full adds a larger Taylor-Green (beyond the L3 cache)
+FULL_CASES = {"taylor-green-2d-large": {**BENCH["taylor-green-2d-large"], "steps": (None, 10)}}
 #: memory per particle: a suite case (its 1-thread peak RSS) and a second size of it
 #: (1 thread, 3 steps): the growth of peak RSS over the growth of N
 MEMORY_PAIRS = {
@@ -115,28 +103,36 @@ def commit() -> tuple[str, bool]:
 
 
 # ------------------------------------------------------------------------------ runs
-def worker(scene: str, over: str, out: str, steps: int) -> None:
-    """One solver process (`--worker`): prints RunStats and the peak RSS as one JSON line."""
+def worker(scene: str, over: str, out: str, steps: int, restart: bool) -> None:
+    """One solver process (`--worker`): prints RunStats and the peak RSS as one JSON line.
+    ``restart``: go on from the checkpoint in ``out`` (a copied warm-up run)."""
     import dataclasses
     import resource
 
     sys.path.insert(0, str(ROOT))
     from pipeline.solve import solve
     rss_import = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    st = solve(ROOT / scene, out, overrides=json.loads(over), progress=False, max_steps=steps)
+    st = solve(ROOT / scene, out, overrides=json.loads(over), progress=False, max_steps=steps,
+               restart=restart)
     rec = dataclasses.asdict(st)
     rec["maxrss_bytes"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     rec["maxrss_after_import_bytes"] = rss_import * 1024
     print(json.dumps(rec))
 
 
-def launch(scene: str, over: dict, steps: int, threads: int, work: Path, tag: str, timeout: float) -> dict:
+def launch(scene: str, over: dict, steps: int, threads: int, work: Path, tag: str, timeout: float,
+           warm: Path | None = None) -> dict:
+    """A solver process of ``steps`` steps; from a copy of the warm-up run ``warm`` if given."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads))
     out = work / tag
+    if warm is not None:
+        shutil.rmtree(out, ignore_errors=True)
+        shutil.copytree(warm, out)
     load = loadavg()
     t0 = time.perf_counter()
     try:
-        r = subprocess.run([sys.executable, __file__, "--worker", scene, json.dumps(over), str(out), str(steps)],
+        r = subprocess.run([sys.executable, __file__, "--worker", scene, json.dumps(over), str(out), str(steps),
+                            str(int(warm is not None))],
                            env=env, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"error": f"timed out after {timeout} s", "loadavg_before": load}
@@ -154,13 +150,26 @@ def launch(scene: str, over: dict, steps: int, threads: int, work: Path, tag: st
             "loadavg_before": load, "loadavg_after": loadavg()}
 
 
+def warm_up(name: str, c: dict, work: Path, timeout: float) -> Path | None:
+    """The case's ``warmup`` steps, untimed, on all cores: a run directory whose checkpoint
+    the timed runs go on from (benchmarks/cases.py)."""
+    if not c.get("warmup"):
+        return None
+    r = launch(c["scene"], c["over"], c["warmup"], os.cpu_count() or 1, work, f"{name}_warmup", timeout)
+    if "error" in r:
+        raise RuntimeError(f"{name}: warm-up failed: {r['error']}")
+    print(f"  {name}: {c['warmup']} warm-up steps ({r['command_s']:.0f} s)", flush=True)
+    return work / f"{name}_warmup"
+
+
 def run_cases(cases: dict, threads: list[int], repeats: int, full: bool, work: Path, timeout: float) -> list[dict]:
     runs: dict[tuple[str, int], list[dict]] = {}
+    warm = {name: warm_up(name, c, work, timeout) for name, c in cases.items()}
     for rep in range(repeats):  # interleaved: case by case, thread count by thread count, per repeat
         for name, c in cases.items():
             steps = c["steps"][1 if full else 0]
             for thr in threads:
-                r = launch(c["scene"], c["over"], steps, thr, work, f"{name}_t{thr}_r{rep}", timeout)
+                r = launch(c["scene"], c["over"], steps, thr, work, f"{name}_t{thr}_r{rep}", timeout, warm[name])
                 runs.setdefault((name, thr), []).append(r)
                 msg = r.get("error") or (f"{1e3 * r['step_s']:.1f} ms/step, "
                                          f"{r['particle_steps_per_s']:.3g} particle-steps/s")
@@ -168,7 +177,8 @@ def run_cases(cases: dict, threads: list[int], repeats: int, full: bool, work: P
     rows = []
     for (name, thr), rr in runs.items():
         ok = [r for r in rr if "error" not in r]
-        row = {"case": name, "threads": thr, "about": cases[name]["about"], "repeats": len(rr), "runs": rr}
+        row = {"case": name, "threads": thr, "about": cases[name]["about"], "repeats": len(rr), "runs": rr,
+               "warmup_steps": cases[name].get("warmup", 0)}
         if ok:
             med = lambda k: statistics.median(r[k] for r in ok)  # noqa: E731
             row.update({"n_particles": ok[0]["n_particles"], "n_steps": ok[0]["n_steps"],
@@ -257,7 +267,8 @@ def compare(new: dict, old: dict, threshold: float) -> tuple[list[dict], list[di
             continue
         rec = {"case": r["case"], "threads": r["threads"], "old_step_s": o["step_s"], "new_step_s": r["step_s"],
                "old_loadavg_1min": o.get("loadavg_1min"), "new_loadavg_1min": r.get("loadavg_1min")}
-        if (o.get("n_particles"), o.get("n_steps")) != (r.get("n_particles"), r.get("n_steps")):
+        key = ("n_particles", "n_steps", "warmup_steps")
+        if tuple(o.get(k, 0) for k in key) != tuple(r.get(k, 0) for k in key):
             rec["comparable"] = False
         else:
             rec["comparable"] = True
@@ -377,7 +388,7 @@ def report(res: dict) -> str:
         L.append(f"  baseline {res['baseline']} (threshold {100 * res['threshold']:.0f} %):")
         for c in res.get("comparison", []):
             if not c["comparable"]:
-                L.append(f"    {c['case']} {c['threads']} thr: not comparable (particles or steps differ)")
+                L.append(f"    {c['case']} {c['threads']} thr: not comparable (particles, steps or warm-up differ)")
                 continue
             L.append(f"    {c['case']:22s} {c['threads']} thr  {1e3 * c['old_step_s']:8.2f} -> {1e3 * c['new_step_s']:8.2f} ms/step "
                      f"({100 * c['change']:+.1f} %)  load {c['old_loadavg_1min']} -> {c['new_loadavg_1min']}"
@@ -407,10 +418,11 @@ def main(argv=None) -> int:
     p.add_argument("--workdir", default=None, help="run directories (default: a temporary folder)")
     p.add_argument("--timeout", type=float, default=900, help="seconds per solver process")
     p.add_argument("--replot", metavar="JSON")
-    p.add_argument("--worker", nargs=4, metavar=("SCENE", "OVERRIDES", "OUT", "STEPS"), help=argparse.SUPPRESS)
+    p.add_argument("--worker", nargs=5, metavar=("SCENE", "OVERRIDES", "OUT", "STEPS", "RESTART"),
+                   help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.worker:
-        worker(a.worker[0], a.worker[1], a.worker[2], int(a.worker[3]))
+        worker(a.worker[0], a.worker[1], a.worker[2], int(a.worker[3]), a.worker[4] == "1")
         return 0
     if a.replot:
         res = json.loads(Path(a.replot).read_text())
@@ -450,7 +462,7 @@ def main(argv=None) -> int:
     rf = None
     if not a.no_roofline:
         rf_json = results / f"suite_{stamp}_roofline.json"
-        rf = run_roofline([c["roofline"] for c in cases.values()], a.threads, a.full, rf_json, 4 * a.timeout,
+        rf = run_roofline(list(cases), a.threads, a.full, rf_json, 4 * a.timeout,
                           a.peak_from)
         res["roofline_json"] = rf_json.name if rf else None
     res["stages"] = stage_table(rf)

@@ -39,6 +39,13 @@ def case_module(name: str):
     return importlib.import_module(CASES[name])
 
 
+def resolutions(name: str) -> tuple[int, tuple[int, ...]]:
+    """(default, the three of a convergence run) of a case: its module's, unless the module
+    gives this variant its own in ``CASE_RESOLUTIONS`` (a costlier density ratio)."""
+    mod = case_module(name)
+    return getattr(mod, "CASE_RESOLUTIONS", {}).get(name, (mod.DEFAULT_RESOLUTION, mod.RESOLUTIONS))
+
+
 def scene_path(name: str) -> Path:
     return CONFIG_DIR / "validation" / f"{name}.yaml"
 

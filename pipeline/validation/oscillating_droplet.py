@@ -1,26 +1,33 @@
-"""Oscillating droplet (2D, mode 2): period against Lamb's formula, amplitude decay.
+"""Oscillating droplet (2D, mode 2): period against the linear theory, amplitude decay.
 
-Reference (validation-data 1f; Adami, Hu & Adams 2010 sec. 4.2, PySPH oscillating_rod.py):
-omega^2 = n (n^2 - 1) sigma / ((rho_i + rho_o) R^3), n = 2 (2D column); R = 0.2,
-sigma = 1: T = 0.3245 (ratio 1), 0.2295 (ratio 1000). The semi-axis is
-(max x - min x) / 2 of the drop particles. Acceptance [S]: period from successive
-maxima within 5 % at R / dx >= 24, converging on refinement. The same module runs
-``oscillating-droplet-1000``.
+Set-up (validation-data 1f; Adami, Hu & Adams 2010 sec. 4.2, PySPH oscillating_rod.py):
+R = 0.2, sigma = 1, nu = 0.05 in both phases (ratio 1), V0 = 10, r0 = 0.05. The
+semi-axis is (max x - min x) / 2 of the drop particles; the period is the time between
+its successive maxima. The same module runs ``oscillating-droplet-1000``.
 
-Lamb's period is inviscid. The cases are not: at nu = 0.05 in both phases (ratio 1) the
-linear viscous normal mode (:func:`viscous_mode`, the 2D counterpart of Miller & Scriven
-1968 and Prosperetti 1980) has T = 0.4032, 24 % above Lamb's 0.3245: the potential
-flows inside and outside slide past each other at the interface, and the vortex sheet
-that viscosity spreads there (Stokes layers of thickness sqrt(2 nu / omega) = 0.07 =
-0.36 R) lowers the frequency as much as it damps (both n sqrt(nu omega / 2) / (2 R) for
-small nu). At ratio 1000 (nu_out = 5e-4, rho_out = 1e-3) the outer phase carries no
-such layer: T = 0.2367, 3.1 % above Lamb. ``period_error``, the pass criterion, is
-against Lamb as validation-data 1f asks; ``period_error_viscous`` is against the
-viscous normal mode, which explains most of the ratio-1 gap. Measured, ratio 1, N = 30 / 40 / 50:
-T = 0.375 / 0.385 / 0.379, 7.0 / 4.4 / 5.9 % below the viscous mode (16 / 19 / 17 %
-above Lamb); the Stokes layer is thinner than the kernel support 3h = 0.15 - 0.09, and
-with Morris's viscous term instead of eq 5b T = 0.367 at N = 40. Ratio 1000, N = 30:
-T = 0.2272, 4.0 % below the viscous mode.
+Reference. Lamb's formula, omega^2 = n (n^2 - 1) sigma / ((rho_i + rho_o) R^3), n = 2
+(2D column), T = 0.3245 (ratio 1), 0.2295 (ratio 1000), is inviscid; these cases are
+not. At nu = 0.05 in both phases the linear viscous normal mode (:func:`viscous_mode`,
+the 2D counterpart of Miller & Scriven 1968 and Prosperetti 1980, which reduces to
+Lamb's formula as nu -> 0) has T = 0.4032, 24 % above Lamb's: the potential flows
+inside and outside slide past each other at the interface, and the vortex sheet that
+viscosity spreads there (Stokes layers of thickness sqrt(2 nu / omega) = 0.07 = 0.36 R)
+lowers the frequency as much as it damps (both n sqrt(nu omega / 2) / (2 R) for small
+nu). At ratio 1000 (nu_out = 5e-4, rho_out = 1e-3) the outer phase carries no such
+layer: T = 0.2367, 3.1 % above Lamb. ``period_error``, the pass criterion, is against
+the viscous mode, with validation-data 1f's tolerance (5 % at R / dx >= 24, relaxed as
+first order below); ``period_error_lamb`` against Lamb's inviscid period is reported
+beside it. Measured, ratio 1, N = 60 / 90 / 120 (R / dx = 12 / 18 / 24): T = 0.4062 /
+0.4083 / 0.40321, +0.75 / +1.27 / +0.01 % against the viscous mode's 0.40317 (+25.2 /
+25.8 / 24.3 % against Lamb): the solver converges on the viscous theory, so no SPH error
+hides in the 24 %, and Lamb's 5 % cannot be met by a correct solution of this set-up.
+The error is not monotonic in N at this ~1 % level; the period of the drop's quadrupole
+moment mean(x'^2 - y'^2), which uses every drop particle instead of the outermost one,
+gives the same pattern (+0.98 / +2.16 / +0.32 %, ``period_quadrupole``). At R / dx = 6-10
+(N = 30-50) the Stokes layer is thinner than the kernel support 3h and T came out 4-7 %
+short of the viscous mode. The amplitude ratio of successive maxima (semi-axis - R) is
+reported against the mode's exp(-gamma T) = 0.138 (ratio 1; measured 0.141 / 0.155 /
+0.145) and 0.383 (ratio 1000).
 """
 
 from __future__ import annotations
@@ -33,8 +40,12 @@ from scipy.special import ive, kve
 from .multiphase import phase_sums, scaled_tolerance, snapshots
 from .plotting import series_plot
 
-DEFAULT_RESOLUTION = 50
-RESOLUTIONS = (30, 40, 50)
+DEFAULT_RESOLUTION = 120
+RESOLUTIONS = (60, 90, 120)
+#: ratio 1000: the light phase's c = 632.5 m/s (equal stiffness, see its scene) makes dt
+#: ~30 x smaller, so the cost grows as N^3 from a 30 x higher start; R / dx = 24 (N = 120)
+#: would take about 10 h on 2 cores, beyond a validation run
+CASE_RESOLUTIONS = {"oscillating-droplet-1000": (40, (30, 40, 50))}
 MAIN_ERROR = "period_error"
 RADIUS = 0.2
 TOL = {"period": 0.05, "r_over_dx": 24.0}
@@ -120,12 +131,16 @@ def viscous_mode(n, R, sigma, rho_i, rho_o, mu_i, mu_o) -> complex:
     return complex(s)
 
 
-def viscous_period(scene) -> float:
-    """2 pi / omega of :func:`viscous_mode` for the scene's phases (n = 2)."""
+def scene_mode(scene) -> complex:
+    """:func:`viscous_mode` (n = 2) of the scene's drop and outer phases."""
     names = [p.name for p in scene.phases]
     d, o = scene.phases[names.index("drop")], scene.phases[names.index("outer")]
-    s = viscous_mode(2, RADIUS, d.sigma, d.rho0, o.rho0, d.mu, o.mu)
-    return 2 * math.pi / s.imag
+    return viscous_mode(2, RADIUS, d.sigma, d.rho0, o.rho0, d.mu, o.mu)
+
+
+def viscous_period(scene) -> float:
+    """2 pi / omega of the scene's viscous normal mode."""
+    return 2 * math.pi / scene_mode(scene).imag
 
 
 def history(rundir, scene):
@@ -133,9 +148,22 @@ def history(rundir, scene):
     rows = []
     for t, ps in snapshots(rundir, fields=("phase", "kind", "m", "rho", "vol", "v")):
         d = (ps.phase == idrop) & (ps.kind == 0)
+        rel = ps.x[d] - ps.x[d].mean(0)
         rows.append((t, 0.5 * float(ps.x[d, 0].max() - ps.x[d, 0].min()) + 0.5 * scene.dx,
-                     phase_sums(ps, idrop)[1]))
+                     phase_sums(ps, idrop)[1], float((rel[:, 0] ** 2 - rel[:, 1] ** 2).mean())))
     return rows
+
+
+def _period(t, a):
+    """(period, how, maxima, minima) of a sampled oscillation."""
+    mx, mn = _extrema(t, a)
+    peaks = [_peak(t, a, i) for i in mx]
+    troughs = [_peak(t, a, i) for i in mn]
+    if len(peaks) >= 2:
+        return peaks[1][0] - peaks[0][0], "successive maxima", peaks, troughs
+    if peaks and troughs and troughs[0][0] > peaks[0][0]:
+        return 2 * (troughs[0][0] - peaks[0][0]), "2 x (first minimum - first maximum)", peaks, troughs
+    return float("nan"), "no oscillation found", peaks, troughs
 
 
 #: an extremum whose swing to a neighbouring extremum is below this fraction of the
@@ -173,45 +201,48 @@ def evaluate(rundir, scene) -> dict:
     rows = history(rundir, scene)
     t = np.array([r[0] for r in rows])
     a = np.array([r[1] for r in rows])
-    mx, mn = _extrema(t, a)
-    T_ref = lamb_period(scene)
-    T_visc = viscous_period(scene)
-    peaks = [_peak(t, a, i) for i in mx]
-    troughs = [_peak(t, a, i) for i in mn]
-    if len(peaks) >= 2:
-        T, how = peaks[1][0] - peaks[0][0], "successive maxima"
-    elif peaks and troughs and troughs[0][0] > peaks[0][0]:
-        T, how = 2 * (troughs[0][0] - peaks[0][0]), "2 x (first minimum - first maximum)"
-    else:
-        T, how = float("nan"), "no oscillation found"
+    q = np.array([r[3] for r in rows])
+    T_lamb = lamb_period(scene)
+    mode = scene_mode(scene)
+    T_ref = 2 * math.pi / mode.imag
+    decay_ref = math.exp(mode.real * T_ref)  # amplitude ratio over one period
+    T, how, peaks, troughs = _period(t, a)
+    T_q = _period(t, q)[0]
     amp = [p[1] - RADIUS for p in peaks]
     decay = amp[1] / amp[0] if len(amp) >= 2 and amp[0] != 0 else None
     r_dx = RADIUS / scene.dx
     tol = scaled_tolerance(TOL["period"], r_dx / TOL["r_over_dx"])
     err = abs(T / T_ref - 1.0) if math.isfinite(T) else float("inf")
-    err_visc = abs(T / T_visc - 1.0) if math.isfinite(T) else float("inf")
+    err_lamb = abs(T / T_lamb - 1.0) if math.isfinite(T) else float("inf")
     metrics = {"t_end": float(t[-1]), "period": T, "period_from": how, "period_error": err,
-               "period_error_viscous": err_visc,
+               "period_error_lamb": err_lamb,
+               "period_quadrupole": T_q,
+               "period_quadrupole_error": abs(T_q / T_ref - 1.0) if math.isfinite(T_q) else float("inf"),
                "R_over_dx": r_dx, "maxima": peaks, "minima": troughs,
                "amplitude_ratio_successive_maxima": decay,
+               "amplitude_ratio_error": abs(decay / decay_ref - 1.0) if decay is not None else None,
                "first_amplitude": amp[0] if amp else None,
                "area_error": abs(rows[-1][2] / rows[0][2] - 1.0)}
     return {"metrics": metrics,
-            "reference": {"source": "Lamb, 2D mode 2: omega^2 = 6 sigma / ((rho_i + rho_o) R^3) "
-                          "(validation-data 1f; Adami 2010); period_viscous: linear viscous normal "
-                          "mode, 2D n = 2 (viscous_mode: Miller & Scriven 1968, Prosperetti 1980 in 2D)",
-                          "period": T_ref, "period_viscous": T_visc},
+            "reference": {"source": "linear viscous normal mode, 2D n = 2 (viscous_mode: Miller & "
+                          "Scriven 1968, Prosperetti 1980 in 2D; Lamb's formula as nu -> 0); "
+                          "period_lamb: Lamb, omega^2 = 6 sigma / ((rho_i + rho_o) R^3) "
+                          "(validation-data 1f; Adami 2010)",
+                          "period": T_ref, "period_lamb": T_lamb,
+                          "amplitude_ratio": decay_ref},
             "tolerance": {"period_error": tol,
-                          "why": "validation-data 1f [S]: 5 % at R/dx >= 24, relaxed as 1st order below"},
+                          "why": "validation-data 1f [S]: 5 % at R/dx >= 24, relaxed as 1st order "
+                                 "below; against the viscous mode, since nu = 0.05 puts the exact "
+                                 "linear period 24 % (ratio 1) / 3 % (ratio 1000) above Lamb's"},
             "passed": bool(err <= tol)}
 
 
 def plot(rundir, scene, result, path) -> None:
     rows = history(rundir, scene)
     t = [r[0] for r in rows]
-    T = result["reference"]["period"]
+    ref = result["reference"]
     series_plot(path, f"{result['case']} N={result['resolution']}: T = {result['metrics']['period']:.4f} "
-                f"(Lamb {T:.4f}, viscous {result['reference']['period_viscous']:.4f})", "t",
+                f"(viscous mode {ref['period']:.4f}, Lamb {ref['period_lamb']:.4f})", "t",
                 "semi-axis (max x - min x)/2",
                 [(t, [r[1] for r in rows], "airblast", ".-"),
                  (t, [RADIUS] * len(t), "R", "k--")])

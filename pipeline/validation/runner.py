@@ -10,14 +10,14 @@ from solver.run import SolverDiverged, run
 
 from ..scene import load_scene
 from ..solve import initial_particles, solver_config
-from . import RESULT_KEYS, case_module, observed_order, scene_path
+from . import RESULT_KEYS, case_module, observed_order, resolutions, scene_path
 
 
 def run_case(name: str, out, *, resolution: int | None = None, shifting: bool | None = None,
              progress: bool = True, extra_overrides: dict | None = None) -> dict:
     """``extra_overrides`` (scene keys) shorten a case for tests, e.g. ``{"time": ...}``."""
     mod = case_module(name)
-    res = resolution or mod.DEFAULT_RESOLUTION
+    res = resolution or resolutions(name)[0]
     overrides = {**mod.overrides(res), **(extra_overrides or {})}
     if shifting is not None:
         overrides.setdefault("physics", {})["shifting"] = {"enabled": shifting}
@@ -56,14 +56,15 @@ def run_case(name: str, out, *, resolution: int | None = None, shifting: bool | 
 def run_convergence(name: str, out, *, shifting: bool | None = None, progress: bool = False) -> dict:
     """The case at its three resolutions; the observed order of its main error."""
     mod = case_module(name)
+    res = resolutions(name)[1]
     out = Path(out)
     rows = [run_case(name, out / f"res_{r}", resolution=r, shifting=shifting, progress=progress)
-            for r in mod.RESOLUTIONS]
+            for r in res]
     errs = [r["metrics"].get(mod.MAIN_ERROR, float("nan")) for r in rows]
-    summary = {"case": name, "error": mod.MAIN_ERROR, "resolutions": list(mod.RESOLUTIONS),
+    summary = {"case": name, "error": mod.MAIN_ERROR, "resolutions": list(res),
                "errors": errs, "wall_s": [r["wall_s"] for r in rows],
                "n_particles": [r["n_particles"] for r in rows],
-               "observed_order": observed_order(mod.RESOLUTIONS, errs),
+               "observed_order": observed_order(res, errs),
                "error_falls": all(b < a for a, b in zip(errs, errs[1:])),
                "passed": [r["passed"] for r in rows]}
     write_json_atomic(out / "convergence.json", summary)

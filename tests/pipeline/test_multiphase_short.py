@@ -50,6 +50,18 @@ def test_square_droplet_short(tmp_path):
     assert m["max_velocity_history"][-1] < m["max_velocity_history"][1]
 
 
+def test_oscillating_droplet_short(tmp_path):
+    """Ratio 1 at N = 40 (R/dx = 8), the full 0.5 s: one period within the first-order
+    relaxed tolerance (15 % here, 5 % at R/dx = 24) of the viscous normal mode, and far
+    from Lamb's inviscid period (nu = 0.05 lengthens it by 24 %). Measured at N = 120:
+    0.01 % from the viscous mode."""
+    r = run_case("oscillating-droplet", tmp_path, resolution=40, progress=False)
+    m = r["metrics"]
+    assert r["passed"] and m["period_error"] <= r["tolerance"]["period_error"]
+    assert m["period_error_lamb"] > 0.1
+    assert m["area_error"] < 0.02
+
+
 def test_rayleigh_taylor_initial_state_is_layered_and_hydrostatic():
     sc = load_scene(scene_path("rayleigh-taylor"), {"dx": 0.05})
     ps = box_lattice(sc)
