@@ -28,6 +28,15 @@ gives the same pattern (+0.98 / +2.16 / +0.32 %, ``period_quadrupole``). At R / 
 short of the viscous mode. The amplitude ratio of successive maxima (semi-axis - R) is
 reported against the mode's exp(-gamma T) = 0.138 (ratio 1; measured 0.141 / 0.155 /
 0.145) and 0.383 (ratio 1000).
+
+Ratio 1000, N = 30 / 40 / 50 (R / dx = 6 / 8 / 10; 47 / 91 / 152 s on 1 thread): T =
+0.2272 / 0.2508 / 0.2569, -4.0 / +6.0 / +8.5 % against the viscous mode's 0.2367 (the
+quadrupole's -2.8 / +3.8 / +5.2 %): within the relaxed tolerance (12-20 % there) but
+moving away from the theory as N grows, and over-damped (amplitude ratio 0.05 at N = 50
+against 0.38; the semi-axis oscillates about a mean 0.5 dx below R). Not the cause
+(measured at N = 50): the pair viscosity across the interface (the harmonic mean of Hu &
+Adams 2006, 2 mu_out, instead of eq 6's 100 mu_out: T = 0.2561, ratio 0.048, the same)
+nor the interface pressure (Adami's density-weighted form: one period only, worse).
 """
 
 from __future__ import annotations
@@ -43,8 +52,8 @@ from .plotting import series_plot
 DEFAULT_RESOLUTION = 120
 RESOLUTIONS = (60, 90, 120)
 #: ratio 1000: the light phase's c = 632.5 m/s (equal stiffness, see its scene) makes dt
-#: ~30 x smaller, so the cost grows as N^3 from a 30 x higher start; R / dx = 24 (N = 120)
-#: would take about 10 h on 2 cores, beyond a validation run
+#: ~30 x smaller and the cost grow as N^3 from a 30 x higher start (N = 50: 152 s, N = 120
+#: ~35 min on 1 thread)
 CASE_RESOLUTIONS = {"oscillating-droplet-1000": (40, (30, 40, 50))}
 MAIN_ERROR = "period_error"
 RADIUS = 0.2
