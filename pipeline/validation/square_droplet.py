@@ -12,6 +12,22 @@ model the drop is compressed by the jump itself (Delta rho / rho = Delta p / (rh
 0.66 % in area at the scene's c = 30, 1.5 % at c = 20; ``area_error`` measures it), so
 its radius is 0.3 % below R_eq. ``laplace_error_R_eq`` keeps the comparison with sigma / R_eq.
 The same module runs ``square-droplet-1000`` (density and viscosity ratio 1000).
+
+Parasitic capillary number: max over the fluid particles of |u_a| mu_a / sigma, each
+particle with its own phase's viscosity, the ratio of the viscous stress the spurious
+flow carries to the capillary stress. At ratio 1 it is |u|max mu / sigma. At ratio 1000
+the light phase can move faster (N = 80, t = 0.7: 7 x the drop's |u|max) but carries
+1000 x less viscous stress per unit speed; ``capillary_number_parasitic_drop_mu``
+(|u|max of all particles times the drop's mu) and ``max_velocity_by_phase`` are
+reported beside it.
+
+Measured, ratio 1000 (Adami's density-weighted interface pressure, c = 30 / 948.7; 1
+thread, 246 / 533 / 1401 s), N = 40 / 60 / 80 (R / dx = 6.8 / 10.2 / 13.5): Laplace
+error 9.4 / 4.7 / 3.2 %, area -0.65 / -0.63 / -0.62 %, parasitic Ca 2.8e-3 / 7.4e-4 /
+7.2e-4 (drop |u|max 0.014 / 3.7e-3 / 3.6e-3; outer 0.26 / 0.015 / 0.029, i.e. 0.051 /
+3.0e-3 / 5.8e-3 with the drop's mu): N = 60 and 80 pass, N = 40 fails on Ca. The jump
+error is first order (the force sits on the drop's side of the band only, whose rows
+lie inside R: kappa ~ 1 / (R - delta)); at ratio 1 the two sides' errors cancel.
 """
 
 from __future__ import annotations
@@ -69,7 +85,11 @@ def evaluate(rundir, scene) -> dict:
     pin = ps.p[fl & (r < R_end - 2 * h)].mean()
     pout = ps.p[fl & (r > R_end + 2 * h)].mean()
     dp = float(pin - pout)
-    umax = float(np.sqrt((ps.v[fl] ** 2).sum(1)).max())
+    speed = np.sqrt((ps.v[fl] ** 2).sum(1))
+    umax = float(speed.max())
+    mu_phase = np.array([ph.mu for ph in scene.phases])
+    ca = speed * mu_phase[ps.phase[fl]] / sigma  # each particle's |u| with its own phase's mu
+    u_phase = {ph.name: float(speed[ps.phase[fl] == k].max()) for k, ph in enumerate(scene.phases)}
     t_sigma = math.sqrt(rho * R**3 / sigma)
     umax_hist = [float(np.sqrt((q.v[q.kind == 0] ** 2).sum(1)).max()) for _, q in snaps]
     r_dx = R / scene.dx
@@ -79,7 +99,9 @@ def evaluate(rundir, scene) -> dict:
                "R_over_dx": r_dx, "area_error": abs(a1 / a0 - 1.0),
                "circularity_rms": float(np.nanstd(rmax) / np.nanmean(rmax)),
                "mean_radius": float(np.nanmean(rmax)),
-               "max_velocity": umax, "capillary_number_parasitic": umax * mu / sigma,
+               "max_velocity": umax, "max_velocity_by_phase": u_phase,
+               "capillary_number_parasitic": float(ca.max()),
+               "capillary_number_parasitic_drop_mu": umax * mu / sigma,
                "t_over_capillary_time": t / t_sigma,
                "max_velocity_history": umax_hist,
                "mass_drift": abs(phase_sums(ps, idrop)[0] / phase_sums(ps0, idrop)[0] - 1.0)}
