@@ -26,8 +26,9 @@ thread, 246 / 533 / 1401 s), N = 40 / 60 / 80 (R / dx = 6.8 / 10.2 / 13.5): Lapl
 error 9.4 / 4.7 / 3.2 %, area -0.65 / -0.63 / -0.62 %, parasitic Ca 2.8e-3 / 7.4e-4 /
 7.2e-4 (drop |u|max 0.014 / 3.7e-3 / 3.6e-3; outer 0.26 / 0.015 / 0.029, i.e. 0.051 /
 3.0e-3 / 5.8e-3 with the drop's mu): N = 60 and 80 pass, N = 40 fails on Ca. The jump
-error is first order (the force sits on the drop's side of the band only, whose rows
-lie inside R: kappa ~ 1 / (R - delta)); at ratio 1 the two sides' errors cancel.
+error falls at order ~1.6, and is larger than at ratio 1; a likely reading (not tested):
+the density-weighted colour puts the force on the drop's rows of the band only, which
+lie inside R (kappa ~ 1 / (R - delta)), while at ratio 1 the two sides' errors cancel.
 """
 
 from __future__ import annotations
