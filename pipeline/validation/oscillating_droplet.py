@@ -29,11 +29,13 @@ short of the viscous mode. The amplitude ratio of successive maxima (semi-axis -
 reported against the mode's exp(-gamma T) = 0.138 (ratio 1; measured 0.141 / 0.155 /
 0.145) and 0.383 (ratio 1000).
 
-Ratio 1000, N = 30 / 40 / 50 (R / dx = 6 / 8 / 10; 47 / 91 / 152 s on 1 thread): T =
-0.2272 / 0.2508 / 0.2569, -4.0 / +6.0 / +8.5 % against the viscous mode's 0.2367 (the
-quadrupole's -2.8 / +3.8 / +5.2 %): within the relaxed tolerance (12-20 % there) but
-moving away from the theory as N grows, and over-damped (amplitude ratio 0.05 at N = 50
-against 0.38; the semi-axis oscillates about a mean 0.5 dx below R). Not the cause
+Ratio 1000, N = 30 / 40 / 50 / 120 (R / dx = 6 / 8 / 10 / 24; 47 / 91 / 152 / 1,581 s on
+1 thread): T = 0.2272 / 0.2508 / 0.2569 / 0.2596, -4.0 / +6.0 / +8.5 / +9.7 % against
+the viscous mode's 0.2367 (the quadrupole's -2.8 / +3.8 / +5.2 / +7.0 %): within the
+relaxed tolerance at R / dx <= 10 (12-20 % there) but not the 5 % at R / dx = 24 (not
+passed): the period settles about 10 % above the theory as N grows, and the oscillation
+is over-damped (amplitude ratio 0.05 at N = 50, 0.24 at N = 120, against 0.38; at N = 50
+the semi-axis oscillates about a mean 0.5 dx below R). Not the cause
 (measured at N = 50): the pair viscosity across the interface (the harmonic mean of Hu &
 Adams 2006, 2 mu_out, instead of eq 6's 100 mu_out: T = 0.2561, ratio 0.048, the same)
 nor the interface pressure (Adami's density-weighted form: one period only, worse).
@@ -52,9 +54,9 @@ from .plotting import series_plot
 DEFAULT_RESOLUTION = 120
 RESOLUTIONS = (60, 90, 120)
 #: ratio 1000: the light phase's c = 632.5 m/s (equal stiffness, see its scene) makes dt
-#: ~30 x smaller and the cost grow as N^3 from a 30 x higher start (N = 50: 152 s, N = 120
-#: ~35 min on 1 thread)
-CASE_RESOLUTIONS = {"oscillating-droplet-1000": (40, (30, 40, 50))}
+#: ~30 x smaller and the cost grow as N^3 from a 30 x higher start (N = 120: 50,792 steps,
+#: 1,581 s on 1 thread); the default is still the acceptance resolution R / dx = 24
+CASE_RESOLUTIONS = {"oscillating-droplet-1000": (120, (30, 60, 120))}
 MAIN_ERROR = "period_error"
 RADIUS = 0.2
 TOL = {"period": 0.05, "r_over_dx": 24.0}
