@@ -66,8 +66,8 @@ CASES = {name: {**BENCH[name], "steps": steps} for name, steps in (
     ("tiny-nozzle-3d", (None, 6)))}
 #: --full adds a larger Taylor-Green (beyond the L3 cache)
 FULL_CASES = {"taylor-green-2d-large": {**BENCH["taylor-green-2d-large"], "steps": (None, 10)}}
-#: memory per particle: a suite case (its 1-thread peak RSS) and a second size of it
-#: (1 thread, 3 steps): the growth of peak RSS over the growth of N
+#: memory per particle: a suite case and a second size of it (both 1 thread, 3 steps from
+#: the lattice): the growth of peak RSS over the growth of N
 MEMORY_PAIRS = {
     "2D (taylor-green)": ("taylor-green-2d", "config/validation/taylor-green.yaml", 1 / 200),
     "3D (shear-wave)": ("shear-wave-3d", "config/validation/shear-wave.yaml", 1 / 20),
@@ -193,15 +193,18 @@ def run_cases(cases: dict, threads: list[int], repeats: int, full: bool, work: P
 
 
 def memory_per_particle(rows: list[dict], work: Path, timeout: float) -> list[dict]:
+    """Both sizes of each pair as fresh 3-step runs from the lattice on 1 thread: the timed
+    runs go on from a warm-up checkpoint, whose reading changes the peak RSS."""
     from pipeline.estimate import FIELD_BYTES  # the estimate's model, for comparison
     out = []
     for label, (case, scene, dx) in MEMORY_PAIRS.items():
-        ref = next((r for r in rows if r["case"] == case and r["threads"] == 1 and "maxrss_bytes" in r), None)
-        if ref is None:
+        c = next((dict(CASES, **FULL_CASES)[r["case"]] for r in rows if r["case"] == case), None)
+        if c is None:
             continue
+        ref = launch(c["scene"], c["over"], 3, 1, work, f"mem_{case}_ref", timeout)
         r = launch(scene, {"dx": dx}, 3, 1, work, f"mem_{case}", timeout)
-        if "error" in r:
-            out.append({"label": label, "error": r["error"]})
+        if "error" in r or "error" in ref:
+            out.append({"label": label, "error": r.get("error") or ref.get("error")})
             continue
         pts = sorted([(ref["n_particles"], ref["maxrss_bytes"]), (r["n_particles"], r["maxrss_bytes"])])
         per = (pts[1][1] - pts[0][1]) / (pts[1][0] - pts[0][0])
