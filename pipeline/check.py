@@ -69,9 +69,11 @@ def checks(root) -> dict[str, tuple[bool, str]]:
         s = _load(root, "run/solve.json")
         t_end = yaml.safe_load((root / "run/scene.yaml").read_text())["time"]["t_end"]
         rel = s["mass_imbalance_rel"]
-        ok = s["n_steps"] > 0 and s["t_end"] >= t_end * (1 - 1e-9) and abs(rel) < 1e-9
+        ex = s.get("excluded_mass_rel", 0.0)  # fluid that went through a wall
+        ok = s["n_steps"] > 0 and s["t_end"] >= t_end * (1 - 1e-9) and abs(rel) < 1e-9 and ex < 1e-3
         return ok, (f"{s['n_steps']} steps to t = {s['t_end']:.3g} s of {t_end:.3g} s, "
-                    f"mass balance {rel:.1e} (< 1e-9)")
+                    f"mass balance {rel:.1e} (< 1e-9), excluded through walls: "
+                    f"{s.get('excluded_particles', 0)} particles, {ex:.1e} of the mass (< 1e-3)")
 
     def droplets():
         # the CCL finds the liquid in every snapshot, and the sheet has shed detached

@@ -328,7 +328,8 @@ def run_summary(rundir, stats: RunStats, scene: Scene) -> dict:
     """Figures of a finished run (RUNDIR/solve.json): speed, and the fluid mass balance
     per phase from the first and last snapshot and the mass through each patch:
     m_end - m_0 - sum(inflow - outflow) should be round-off (particles are only
-    converted, created and deleted at permeable patches)."""
+    converted, created and deleted at permeable patches, or excluded after going through
+    a wall: boundary_mass["excluded"], ``excluded_particles``)."""
     snaps = sorted((Path(rundir) / "snapshots").glob("snap_*.h5"))
     (p0, _), (p1, a1) = read_snapshot(snaps[0]), read_snapshot(snaps[-1])
     flux = json.loads(a1.get("boundary_mass", "{}"))
@@ -342,4 +343,6 @@ def run_summary(rundir, stats: RunStats, scene: Scene) -> dict:
             "pairs_per_s": stats.pairs_per_s, "t_end": float(a1["time"]), "snapshots": len(snaps),
             "fluid_mass_start": m0, "fluid_mass_end": m1, "boundary_mass": flux,
             "mass_imbalance": imbalance,
-            "mass_imbalance_rel": imbalance / max(sum(m0.values()), 1e-300)}
+            "mass_imbalance_rel": imbalance / max(sum(m0.values()), 1e-300),
+            "excluded_particles": int(a1.get("excluded_particles", 0)),
+            "excluded_mass_rel": -flux.get("excluded", 0.0) / max(sum(m0.values()), 1e-300)}

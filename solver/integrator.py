@@ -68,7 +68,9 @@ def _density_correct(rho, drho, kind, dt, rho_n, drho_n, m, vol):
 class PredictorCorrector:
     def __init__(self, scheme: Scheme):
         self.scheme = scheme
-        self.flux: dict = {}  # fluid mass through each permeable patch in the last step
+        #: fluid mass through each permeable patch in the last step, and "excluded"
+        self.flux: dict = {}
+        self.excluded = 0  # fluid particles excluded in the last step after going through a wall
 
     def start(self, ps: ParticleSet) -> Evaluation:
         """Initial evaluation (t = 0): density, pressure, a^0."""
@@ -80,6 +82,8 @@ class PredictorCorrector:
         a = ps.extra["a"]
         v_eval = np.empty_like(ps.v)
         _predict(ps.x, ps.v, a, ps.kind, dt, box.lo, box.length, box.periodic, v_eval)
+        self.flux = {}
+        self.excluded = 0
         bnd = self.scheme.boundaries
         if bnd is not None:  # inflow/outflow changes the particle count: redo v_eval
             bnd.dt = dt
@@ -98,7 +102,23 @@ class PredictorCorrector:
             apply_eos(ps.rho, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.p)
         if cfg.shifting is not None:
             self._shift(ps, ev, dt)
+        self._exclude_escaped(ps, ev)
         return ev
+
+    def _exclude_escaped(self, ps: ParticleSet, ev: Evaluation) -> None:
+        """Fluid particles that went through a wall (``ev.escaped``, found in the
+        evaluation: terms.walls.escaped_through_walls) leave the run, as DualSPHysics
+        excludes its particles that leave the domain, so that one stray particle does not
+        stop it; their mass is booked as the flux "excluded" (the run's mass balance
+        stays exact; solve.json reports it)."""
+        if ev.escaped is None:
+            return
+        out = ev.escaped
+        # the key on every rank of a run with wall normals (the flux sums are collective)
+        self.flux["excluded"] = -float(ps.m[out].sum())
+        if out.any():
+            self.excluded = int(out.sum())
+            ps.reorder(np.nonzero(~out)[0])
 
     def _shift(self, ps: ParticleSet, ev: Evaluation, dt: float) -> None:
         """Sun et al. 2017 shifting with CFL = C1 and Ma = max|u| / c (see terms.shifting)."""

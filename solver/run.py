@@ -218,6 +218,15 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
                 cum = state.setdefault("boundary_mass", {})
                 for name, dm in dom.sum_values(integ.flux).items():
                     cum[name] = cum.get(name, 0.0) + dm
+                if "excluded" in integ.flux:  # fluid through a wall (integrator._exclude_escaped)
+                    n_ex = int(dom.total(np.array([integ.excluded], np.int64))[0])
+                    if n_ex:
+                        state["excluded_particles"] = state.get("excluded_particles", 0) + n_ex
+                        if dom.is_root:
+                            print(f"airblast solve: step {state['step']} (t = {state['time']:.4e} s): "
+                                  f"{n_ex} fluid particle(s) went through a wall and were excluded "
+                                  f"({state['excluded_particles']} in all; their mass is "
+                                  "boundary_mass['excluded'])", file=sys.stderr, flush=True)
             dt_next, _ = scheme.dt(ev)
             dt_eq9, crit = time_step(ev.dt_limits)
             bad = dom.first_message(_health(ps, cfg.phases.rho0))
@@ -234,7 +243,8 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
                 dom.write_snapshot(snapshot_path(rundir, state["step"]), ps, time=t_out,
                                    step=state["step"], dx=cfg.dx, extra_fields=cfg.output_fields,
                                    scene_yaml=scene_yaml,
-                                   attrs={"boundary_mass": state.get("boundary_mass", {})})
+                                   attrs={"boundary_mass": state.get("boundary_mass", {}),
+                                          "excluded_particles": state.get("excluded_particles", 0)})
                 if dom.is_root:
                     write_xdmf(rundir)
                 state["out_index"] += 1

@@ -33,7 +33,7 @@ from .terms.pressure import pressure_pair
 from .terms.interface import density_weighted_pressure_pair, number_density_pressure_pair
 from .terms.shifting import shifting_weight
 from .terms.surface_tension import csf_force, make_colour_gradient, make_curvature
-from .terms.walls import make_wall_state
+from .terms.walls import escaped_through_walls, make_wall_state
 from .terms.viscosity import cleary_pair, morris_pair, szewc_mean_viscosity
 from .timestep import eq9_limits, time_step
 
@@ -200,6 +200,9 @@ class Evaluation:
     dt_limits: np.ndarray
     gradc: np.ndarray
     gradv: np.ndarray
+    #: fluid rows that went through a wall (terms.walls.escaped_through_walls); None in a
+    #: run without wall normals
+    escaped: np.ndarray | None = None
 
 
 class Scheme:
@@ -322,7 +325,13 @@ class Scheme:
         limits = self.dt_limits(v_eval, acc, ps.rho, ps.phase, ps.kind)
         # pairs really evaluated: neighbour search candidates aside, density + force passes
         self.pairs_per_eval = (4 if self.surface_tension else 2) * nl.n_pairs
-        return Evaluation(nl, limits, gradc, gradv)
+        escaped = None
+        if "normal" in ps.extra:
+            escaped = np.zeros(ps.n, np.bool_)
+            if walls.any():
+                escaped_through_walls(ps.x, ps.kind, nrm, nl.nbr, nl.count, self.owned_rows(ps),
+                                      box.length, box.periodic, escaped)
+        return Evaluation(nl, limits, gradc, gradv, escaped)
 
     def summation_density(self, ps: ParticleSet, nl: NeighbourList, count=None) -> None:
         """Eq 3 into ``ps.rho``, ``ps.vol`` over the rows whose neighbours ``count``

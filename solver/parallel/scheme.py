@@ -101,4 +101,5 @@ class DistributedScheme(Scheme):
         owned_pairs = int(ev.nl.count[:n0].sum())
         self.pairs_per_eval = self.pairs_per_eval // max(ev.nl.n_pairs, 1) * owned_pairs
         # the neighbour list stays that of the extended (owned + ghost) rows
-        return Evaluation(ev.nl, ev.dt_limits, ev.gradc[:n0], ev.gradv[:n0])
+        return Evaluation(ev.nl, ev.dt_limits, ev.gradc[:n0], ev.gradv[:n0],
+                          None if ev.escaped is None else ev.escaped[:n0])

@@ -95,3 +95,41 @@ def make_wall_state(kernel_id: int, dim: int):
             vol[i] = m[i] / rho[i]
 
     return wall_state
+
+
+@nb.njit(cache=True)
+def escaped_through_walls(x, kind, nrm, nbr, count, n_rows, length, periodic, out):
+    """out[a] = True for a fluid particle that has gone through a wall: no fluid neighbour
+    at all, and behind the face (terms above) of every wall neighbour with a normal. Such
+    a particle belongs to no continuum: its summation density falls with its support and
+    its pressure turns tensile (the tiny nozzle: a gas particle of the swirling stream,
+    through the cavity's 3-dx slip wall at 166 us, then 51 % below rho0). A lone fluid
+    particle in front of a wall (a free-surface splash) is kept."""
+    dim = x.shape[1]
+    for i in range(n_rows):
+        out[i] = False
+        if kind[i] != 0:
+            continue
+        walls = 0
+        ok = True
+        for jj in range(count[i]):
+            j = nbr[i, jj]
+            if kind[j] == 0:
+                ok = False
+                break
+            if kind[j] == 1:
+                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
+                sd = d0 * nrm[j, 0]
+                nn = nrm[j, 0] * nrm[j, 0]
+                if dim > 1:
+                    sd += d1 * nrm[j, 1]
+                    nn += nrm[j, 1] * nrm[j, 1]
+                if dim > 2:
+                    sd += d2 * nrm[j, 2]
+                    nn += nrm[j, 2] * nrm[j, 2]
+                if nn > 0.0:
+                    walls += 1
+                    if sd >= 0.0:
+                        ok = False
+                        break
+        out[i] = ok and walls > 0

@@ -51,3 +51,26 @@ def test_without_normals_a_thin_wall_mixes_both_faces():
     # pressure swing: what the own-side test is there to prevent
     low, high = _thin_wall(normals=False)
     assert np.all(low > 2.1) and np.all(high < 9.9)
+
+
+def test_fluid_that_went_through_a_wall_is_found_and_a_splash_is_not():
+    """2D: fluid above a 3-layer wall (normals +y). A fluid particle below the wall, with
+    no fluid neighbour, has gone through it; a lone particle above the fluid (a splash,
+    no fluid neighbour either) is in front of the wall and stays."""
+    from solver.neighbours import Box, build_neighbour_list
+    from solver.terms.walls import escaped_through_walls
+    dx = 0.1
+    gx, gy = np.meshgrid(np.arange(20) * dx, np.arange(-3, 5) * dx + 0.5 * dx, indexing="ij")
+    x = np.column_stack([gx.ravel(), gy.ravel()])
+    kind = np.where(x[:, 1] < 0, 1, 0).astype(np.int8)
+    lone_below = [1.0, -0.4]  # below the third wall layer (y = -0.25), 0.45 from the fluid
+    lone_above = [1.0, 1.2]    # 0.45 above the top fluid row (y = 0.45): no fluid within 3 dx
+    x = np.vstack([x, lone_below, lone_above])
+    kind = np.concatenate([kind, [0, 0]]).astype(np.int8)
+    nrm = np.where(kind[:, None] == 1, np.array([0.0, 1.0]), 0.0)
+    box = Box.make([0.0, -1.0], [2.0, 2.0], [True, False])
+    nl = build_neighbour_list(x, box, 3 * dx, 40)
+    out = np.zeros(len(x), np.bool_)
+    escaped_through_walls(x, kind, nrm, nl.nbr, nl.count, len(x), box.length, box.periodic, out)
+    assert out[-2] and not out[-1]
+    assert out.sum() == 1
