@@ -35,10 +35,12 @@
 #   D = 2-3.8 dx are in flight in each snapshot (measured: 142 droplet sightings in the
 #   snapshots to 166 us). No statistically steady state is reached (the paper averages
 #   over ~10 ms), and droplets this small are resolved by a few particles: the
-#   statistics show the pipeline working, not the paper's spectra. The same run, taken
-#   on, stopped at 166 us when a gas particle of the swirling stream went through the
-#   3-dx slip wall of the cavity beside the outlet (a diverging run stops and keeps its
-#   checkpoint): 140 us keeps a margin below that.
+#   statistics show the pipeline working, not the paper's spectra. The same run taken
+#   on to 180 us (2,244 steps, 513 s): two gas particles of the swirling stream went
+#   through the 3-dx slip wall of the cavity beside the outlet (163, 166 us) and were
+#   excluded (4.7e-6 of the mass, booked in the mass balance; before the exclusion the
+#   run stopped there), and 237 droplet sightings, up to 16 at once. 140 us keeps the
+#   DAG near 8 minutes.
 name: tiny_nozzle
 dim: 3
 dx: 1.0e-4
