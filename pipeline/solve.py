@@ -345,4 +345,4 @@ def run_summary(rundir, stats: RunStats, scene: Scene) -> dict:
             "mass_imbalance": imbalance,
             "mass_imbalance_rel": imbalance / max(sum(m0.values()), 1e-300),
             "excluded_particles": int(a1.get("excluded_particles", 0)),
-            "excluded_mass_rel": max(-flux.get("excluded", 0.0), 0.0) / max(sum(m0.values()), 1e-300)}
+            "excluded_mass_rel": (0.0 - flux.get("excluded", 0.0)) / max(sum(m0.values()), 1e-300)}
