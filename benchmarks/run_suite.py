@@ -198,9 +198,9 @@ def memory_per_particle(rows: list[dict], work: Path, timeout: float) -> list[di
     from pipeline.estimate import FIELD_BYTES  # the estimate's model, for comparison
     out = []
     for label, (case, scene, dx) in MEMORY_PAIRS.items():
-        c = next((dict(CASES, **FULL_CASES)[r["case"]] for r in rows if r["case"] == case), None)
-        if c is None:
+        if not any(r["case"] == case for r in rows):
             continue
+        c = {**CASES, **FULL_CASES}[case]
         ref = launch(c["scene"], c["over"], 3, 1, work, f"mem_{case}_ref", timeout)
         r = launch(scene, {"dx": dx}, 3, 1, work, f"mem_{case}", timeout)
         if "error" in r or "error" in ref:

@@ -337,12 +337,13 @@ def run_summary(rundir, stats: RunStats, scene: Scene) -> dict:
                              for k, ph in enumerate(scene.phases)}
     m0, m1 = fluid_mass(p0), fluid_mass(p1)
     net = float(sum(flux.values()))
-    imbalance = sum(m1.values()) - sum(m0.values()) - net
+    start = sum(m0.values())
+    imbalance = sum(m1.values()) - start - net
     return {"scene": scene.name, "n_particles": stats.n_particles, "n_steps": stats.n_steps,
             "wall_s": stats.wall_s, "particle_steps_per_s": stats.particle_steps_per_s,
             "pairs_per_s": stats.pairs_per_s, "t_end": float(a1["time"]), "snapshots": len(snaps),
             "fluid_mass_start": m0, "fluid_mass_end": m1, "boundary_mass": flux,
             "mass_imbalance": imbalance,
-            "mass_imbalance_rel": imbalance / max(sum(m0.values()), 1e-300),
+            "mass_imbalance_rel": imbalance / max(start, 1e-300),
             "excluded_particles": int(a1.get("excluded_particles", 0)),
-            "excluded_mass_rel": (0.0 - flux.get("excluded", 0.0)) / max(sum(m0.values()), 1e-300)}
+            "excluded_mass_rel": (0.0 - flux.get("excluded", 0.0)) / max(start, 1e-300)}

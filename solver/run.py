@@ -211,22 +211,21 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
             state["step"] += 1
             state["time"] += dt
             nsteps += 1
-            n_all, pairs_all = dom.total(np.array([ps.n, scheme.pairs_per_eval], np.int64)).tolist()
+            n_all, pairs_all, n_ex = dom.total(np.array([ps.n, scheme.pairs_per_eval, integ.excluded],
+                                                        np.int64)).tolist()
             psteps += n_all
             pairs += pairs_all
             if integ.flux:
                 cum = state.setdefault("boundary_mass", {})
                 for name, dm in dom.sum_values(integ.flux).items():
                     cum[name] = cum.get(name, 0.0) + dm
-                if "excluded" in integ.flux:  # fluid through a wall (integrator._exclude_escaped)
-                    n_ex = int(dom.total(np.array([integ.excluded], np.int64))[0])
-                    if n_ex:
-                        state["excluded_particles"] = state.get("excluded_particles", 0) + n_ex
-                        if dom.is_root:
-                            print(f"airblast solve: step {state['step']} (t = {state['time']:.4e} s): "
-                                  f"{n_ex} fluid particle(s) went through a wall and were excluded "
-                                  f"({state['excluded_particles']} in all; their mass is "
-                                  "boundary_mass['excluded'])", file=sys.stderr, flush=True)
+            if n_ex:  # fluid through a wall (integrator._exclude_escaped)
+                state["excluded_particles"] = state.get("excluded_particles", 0) + n_ex
+                if dom.is_root:
+                    print(f"airblast solve: step {state['step']} (t = {state['time']:.4e} s): "
+                          f"{n_ex} fluid particle(s) went through a wall and were excluded "
+                          f"({state['excluded_particles']} in all; their mass is "
+                          "boundary_mass['excluded'])", file=sys.stderr, flush=True)
             dt_next, _ = scheme.dt(ev)
             dt_eq9, crit = time_step(ev.dt_limits)
             bad = dom.first_message(_health(ps, cfg.phases.rho0))

@@ -42,7 +42,7 @@ from ..neighbours import min_image
 from ..parallel.comm import SerialComm
 from ..particles import Kind, ParticleSet
 from ..ramps import ramp_factor
-from ..terms.eos import apply_inverse_eos, eos_density
+from ..terms.eos import apply_inverse_eos
 
 INLET, OUTLET = 0, 1
 
@@ -254,8 +254,8 @@ class PermeableBoundaries:
                 tang = np.where(has[:, None], vf - np.outer(vf @ n, n), ur - np.outer(ur @ n, n))
                 ps.v[rows] = tang - np.outer(up, n)
                 ps.p[rows] = pt.pressure + 0.5 * J2
-            for r in rows:
-                ps.rho[r] = eos_density(ps.p[r], rho0, c, ph.gamma[k], ph.p_back[k])
+        # a marker carries its patch's phase
+        apply_inverse_eos(mk, ps.p, ps.phase, ph.rho0, ph.c, ph.gamma, ph.p_back, ps.rho)
         if sync is not None:
             sync((ps.v, ps.p, ps.rho))
         # buffers take their marker's velocity and pressure, and their density from that
