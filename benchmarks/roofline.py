@@ -258,7 +258,7 @@ def pair_model(pass_: str, dim: int, fr: dict, flags: dict) -> dict:
     if pass_ == "fill_list":  # neighbours._fill_list, per candidate of the pruned sub-cell rows
         _acc(c, _sep(dim))
         _acc(c, {"mul": dim, "add": dim})  # r2 += d*d
-        gathered = 8 + 1 + V  # order[s] (int64), passive_s[s], xs[s]
+        gathered = 8 + V  # order[s] (int64), xs[s]
         # x_i, count, coord, offsets u; start[] twice per stencil row of 2 SUBCELLS + 1 cells
         row = V + 4 + 16 * (2 * SUBCELLS + 1) ** (dim - 1) + 8 * dim + V
         per_pair = 4  # nbr[i, cnt] store
@@ -367,8 +367,7 @@ def _candidates(x, box, radius) -> np.ndarray:
     from solver.neighbours import CellGrid, _gap
     n, dim = x.shape
     grid = CellGrid.fit(x, box, radius, SUBCELLS)
-    cell, coord = grid.cells(x)
-    u = grid.offsets(x, coord)
+    cell, coord, _, u = grid.locate(x)
     per = grid.periodic
     occ = np.bincount(cell, minlength=int(np.prod(grid.ncell)))
     gap = np.vectorize(_gap.py_func)

@@ -57,24 +57,29 @@ def separation(x, i, j, dim, length, periodic):
     return d0, d1, d2
 
 
-@nb.njit(cache=True)
-def _cell_index(x, lo, inv_cs, ncell, periodic, length):
+@nb.njit(cache=True, parallel=True)
+def _locate(x, lo, cs, ncell, periodic, length, xf, u):
+    """Cell of each particle: linear index, integer coordinates; into ``xf`` the position
+    with periodic axes folded into [lo, lo + L) as the cell sees it, into ``u`` the
+    offset in the cell (0..cs)."""
     n, dim = x.shape
     cell = np.empty(n, np.int64)
     coord = np.empty((n, dim), np.int64)
-    for i in range(n):
+    for i in nb.prange(n):
         c = 0
         for k in range(dim):
             xk = x[i, k] - lo[k]
             if periodic[k]:
                 xk -= length[k] * math.floor(xk / length[k])
-            ck = int(xk * inv_cs[k])
+            ck = int(xk / cs[k])
             if ck < 0:
                 ck = 0
             elif ck >= ncell[k]:
                 ck = ncell[k] - 1
             coord[i, k] = ck
             c = c * ncell[k] + ck
+            xf[i, k] = lo[k] + xk if periodic[k] else x[i, k]
+            u[i, k] = min(max(xk - ck * cs[k], 0.0), cs[k])
         cell[i] = c
     return cell, coord
 
@@ -132,23 +137,19 @@ class CellGrid:
                     f"({3 * radius:.6g} m): enlarge the domain or reduce dx")
         return cls(lo, ext / ncell, ncell, box.periodic.copy(), box.length.copy())
 
-    def cells(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Linear cell index (N,) and integer cell coordinates (N, dim)."""
-        return _cell_index(x, self.lo, 1.0 / self.cell_size, self.ncell, self.periodic, self.length)
-
-    def offsets(self, x: np.ndarray, coord: np.ndarray) -> np.ndarray:
-        """Offset of each particle in its cell (N, dim), periodic axes folded as in
-        _cell_index; ``coord`` from :meth:`cells`."""
-        xw = x - self.lo
-        per = self.periodic
-        xw[:, per] -= self.length[per] * np.floor(xw[:, per] / self.length[per])
-        return np.clip(xw - coord * self.cell_size, 0.0, self.cell_size)
+    def locate(self, x: np.ndarray):
+        """Linear cell index (N,), integer cell coordinates (N, dim), the positions with
+        periodic axes folded as the cells see them and the offsets in the cells (N, dim)."""
+        xf = np.empty_like(x)
+        u = np.empty_like(x)
+        cell, coord = _locate(x, self.lo, self.cell_size, self.ncell, self.periodic, self.length, xf, u)
+        return cell, coord, xf, u
 
 
 def cell_order(x: np.ndarray, box: Box, radius: float) -> np.ndarray:
     """Permutation that sorts particles by cell (stable), for memory locality."""
     grid = CellGrid.fit(x, box, radius)
-    cell, _ = grid.cells(x)
+    cell = grid.locate(x)[0]
     order, _ = _counting_sort(cell, int(np.prod(grid.ncell)))
     return order
 
@@ -164,18 +165,53 @@ def _gap(d, u, cs):
     return 0.0
 
 
+#: a passive particle's coordinate in the candidates' copy: no row is within R of it
+FAR = 1e150
+
+
+@nb.njit(cache=True, inline="always")
+def _scan(xs, order, s0, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap):
+    """Candidates s0..s1-1 of the cell-sorted copy against x_i (image-shifted): each is
+    written at the next free slot of row i and kept by advancing the count past it
+    (branch-free: about half the candidates are in range, a branch on the distance was
+    mispredicted half the time). Returns the count."""
+    for s in range(s0, s1):
+        d = xr0 - xs[s, 0]
+        r2 = d * d
+        if dim > 1:
+            d = xr1 - xs[s, 1]
+            r2 += d * d
+        if dim > 2:
+            d = xr2 - xs[s, 2]
+            r2 += d * d
+        if cnt < cap:
+            nbr[i, cnt] = order[s]
+        cnt += r2 < r2max
+    return cnt
+
+
 @nb.njit(cache=True, parallel=True)
-def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radius, reach, passive_s,
+def _fill_list(xf, xs, order, slot, start, coord, u, cs, ncell, periodic, length, radius, reach,
                n_rows, nbr, count):
     """Neighbours of rows 0..n_rows-1 from sub-cells of size >= radius / reach.
 
     The stencil is +-reach cells per axis, pruned to the cells that can hold a point
     within ``radius``: a row of cells along the last axis is skipped when its distance
     in the other axes exceeds it, and trimmed to the reach that is left. The cells of a
-    row are contiguous in the cell-sorted copies ``xs`` / ``passive_s``, so the
+    row are contiguous in the cell-sorted copy ``xs``, so the
     candidates stream through memory (the classic cell list scans 3^d cells of size R,
-    27 R^3 in 3D, for a 4.19 R^3 sphere; this scans about 8 R^3)."""
-    n, dim = x.shape
+    27 R^3 in 3D, for a 4.19 R^3 sphere; this scans about 8 R^3).
+
+    Periodic images without a test per candidate: positions ``xf`` / ``xs`` are folded
+    into the box as the cells see them, so a cell reached across a periodic seam holds
+    the image shifted by one box length, and the row's (or run's) shift is subtracted
+    from x_i once. A periodic axis holds >= 3 reach cells, so the image within the
+    stencil is the nearest one for every pair closer than R.
+
+    Self and passive particles are excluded without a test per candidate: the run that
+    holds row i's own slot ``slot[i]`` in the sorted copy is scanned in two parts around
+    it, and passive particles sit at ``FAR`` in ``xs``."""
+    n, dim = xf.shape
     cap = nbr.shape[1]
     r2max = radius * radius
     last = dim - 1
@@ -183,20 +219,14 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
     nrow = span ** last
     for i in range(n_rows, n):
         count[i] = 0
-    # the minimum image (min_image) inlined with the axis flags hoisted: the innermost
-    # loop runs over every candidate
-    per0 = periodic[0]
-    per1 = periodic[1] if dim > 1 else False
-    per2 = periodic[2] if dim > 2 else False
-    half0 = 0.5 * length[0]
-    half1 = 0.5 * length[1] if dim > 1 else 0.0
-    half2 = 0.5 * length[2] if dim > 2 else 0.0
     for i in nb.prange(n_rows):
         cnt = 0
-        xi0 = x[i, 0]
-        xi1 = x[i, 1] if dim > 1 else 0.0
-        xi2 = x[i, 2] if dim > 2 else 0.0
+        xi0 = xf[i, 0]
+        xi1 = xf[i, 1] if dim > 1 else 0.0
+        xi2 = xf[i, 2] if dim > 2 else 0.0
         for row in range(nrow):
+            # x_i less the image shift of this row's cells along the row axes
+            xr0, xr1, xr2 = xi0, xi1, xi2
             o = row
             base = 0
             g2 = 0.0
@@ -205,11 +235,16 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
                 dk = o % span - reach
                 o //= span
                 ck = coord[i, k] + dk
-                if periodic[k]:
-                    ck = (ck + ncell[k]) % ncell[k]
-                elif ck < 0 or ck >= ncell[k]:
-                    ok = False
-                    break
+                if ck < 0 or ck >= ncell[k]:
+                    if not periodic[k]:
+                        ok = False
+                        break
+                    shift = length[k] if ck < 0 else -length[k]
+                    ck = ck + ncell[k] if ck < 0 else ck - ncell[k]
+                    if k == 0:
+                        xr0 += shift
+                    else:
+                        xr1 += shift
                 g = _gap(dk, u[i, k], cs[k])
                 g2 += g * g
                 base = base * ncell[k] + ck
@@ -224,40 +259,39 @@ def _fill_list(x, xs, order, start, coord, u, cs, ncell, periodic, length, radiu
                 dhi += 1
             base *= ncell[last]
             c = coord[i, last]
+            nl = ncell[last]
+            # the cells c+dlo..c+dhi of the row as at most two contiguous runs: a
+            # periodic row that wraps is split at the seam, the run beyond it with its
+            # image shift; a free row is clipped to the grid
+            a0, a1, b0, b1 = c + dlo, c + dhi + 1, 0, 0
+            bshift = 0.0
             if periodic[last]:
-                nseg = dhi - dlo + 1
+                if a0 < 0:
+                    a0, b0, b1, bshift = 0, a0 + nl, nl, length[last]
+                elif a1 > nl:
+                    a1, b1, bshift = nl, a1 - nl, -length[last]
             else:
-                dlo = max(dlo, -c)
-                dhi = min(dhi, ncell[last] - 1 - c)
-                nseg = 1
-            for seg in range(nseg):
-                if periodic[last]:
-                    cl = (c + dlo + seg + ncell[last]) % ncell[last]
-                    s0, s1 = start[base + cl], start[base + cl + 1]
+                a0 = max(a0, 0)
+                a1 = min(a1, nl)
+            for seg in range(2):
+                if seg == 0:
+                    s0, s1 = start[base + a0], start[base + a1]
+                elif b1 > b0:
+                    s0, s1 = start[base + b0], start[base + b1]
+                    if last == 0:
+                        xr0 += bshift
+                    elif last == 1:
+                        xr1 += bshift
+                    else:
+                        xr2 += bshift
                 else:
-                    s0, s1 = start[base + c + dlo], start[base + c + dhi + 1]
-                for s in range(s0, s1):
-                    j = order[s]
-                    d = xi0 - xs[s, 0]
-                    if per0 and abs(d) > half0:
-                        d -= length[0] * math.floor(d / length[0] + 0.5)
-                    r2 = d * d
-                    if dim > 1:
-                        d = xi1 - xs[s, 1]
-                        if per1 and abs(d) > half1:
-                            d -= length[1] * math.floor(d / length[1] + 0.5)
-                        r2 += d * d
-                    if dim > 2:
-                        d = xi2 - xs[s, 2]
-                        if per2 and abs(d) > half2:
-                            d -= length[2] * math.floor(d / length[2] + 0.5)
-                        r2 += d * d
-                    # branch-free: every candidate is written at the next free slot and
-                    # kept by advancing the count past it; about half the candidates are
-                    # in range, so a branch on the distance was mispredicted half the time
-                    if cnt < cap:
-                        nbr[i, cnt] = j
-                    cnt += (r2 < r2max) & (j != i) & (passive_s[s] == 0)
+                    break
+                si = slot[i]
+                if s0 <= si < s1:
+                    cnt = _scan(xs, order, s0, si, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap)
+                    cnt = _scan(xs, order, si + 1, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap)
+                else:
+                    cnt = _scan(xs, order, s0, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap)
         count[i] = cnt
 
 
@@ -298,11 +332,12 @@ def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
     if passive is None:
         passive = np.zeros(len(x), np.bool_)
     grid = CellGrid.fit(x, box, radius, SUBCELLS)
-    cell, coord = grid.cells(x)
+    cell, coord, xf, u = grid.locate(x)
     order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
-    u = grid.offsets(x, coord)
-    xs = np.ascontiguousarray(x[order])
-    passive_s = passive[order]
+    xs = np.ascontiguousarray(xf[order])
+    xs[passive[order]] = FAR
+    slot = np.empty(len(x), np.int64)
+    slot[order] = np.arange(len(x))
     n = len(x)
     while True:
         store = None if reuse is None else reuse.store
@@ -310,8 +345,8 @@ def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
             store = np.empty((n + n // 8, capacity), np.int32)  # headroom: inflow adds rows
         nbr = store[:n]
         count = np.empty(n, np.int32)
-        _fill_list(x, xs, order, start, coord, u, grid.cell_size, grid.ncell, grid.periodic, grid.length,
-                   radius, SUBCELLS, passive_s, n_rows, nbr, count)
+        _fill_list(xf, xs, order, slot, start, coord, u, grid.cell_size, grid.ncell, grid.periodic,
+                   grid.length, radius, SUBCELLS, n_rows, nbr, count)
         most = int(count.max()) if len(count) else 0
         if most <= capacity:
             return NeighbourList(nbr, count, store)

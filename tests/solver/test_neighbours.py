@@ -12,8 +12,8 @@ def pairs_of(nl):
 @settings(max_examples=25, deadline=None)
 @given(n=st.integers(1, 120), dim=st.sampled_from([2, 3]),
        per=st.lists(st.booleans(), min_size=3, max_size=3), seed=st.integers(0, 10**6),
-       radius=st.floats(0.05, 0.3))
-def test_cell_list_equals_brute_force(n, dim, per, seed, radius):
+       radius=st.floats(0.05, 0.3), images=st.booleans())
+def test_cell_list_equals_brute_force(n, dim, per, seed, radius, images):
     rng = np.random.default_rng(seed)
     box = Box.make([0.0] * dim, [1.0] * dim, per[:dim])
     if any(per[:dim]) and radius > 1 / 3:
@@ -22,8 +22,26 @@ def test_cell_list_equals_brute_force(n, dim, per, seed, radius):
     # non-periodic axes may hold particles outside the box (outflow, walls)
     free = ~box.periodic
     x[:, free] = rng.uniform(-0.3, 1.3, (n, int(free.sum())))
+    if images:  # periodic axes: any image of a position is the same particle
+        x[:, box.periodic] += rng.integers(-1, 2, (n, int(box.periodic.sum())))
     nl = build_neighbour_list(x, box, radius, capacity=4)  # tiny capacity: must grow, not truncate
     assert pairs_of(nl) == brute_force_pairs(x, box, radius)
+
+
+@settings(max_examples=15, deadline=None)
+@given(n=st.integers(2, 120), dim=st.sampled_from([2, 3]), seed=st.integers(0, 10**6))
+def test_passive_particles_and_rows_beyond_n_rows(n, dim, seed):
+    """Passive particles (markers) have neighbours but are nobody's; rows from n_rows
+    on (MPI halo rows) are neighbours only."""
+    rng = np.random.default_rng(seed)
+    box = Box.make([0.0] * dim, [1.0] * dim, [True] + [False] * (dim - 1))
+    x = rng.uniform(0, 1, (n, dim))
+    passive = rng.uniform(size=n) < 0.3
+    n_rows = int(rng.integers(1, n + 1))
+    nl = build_neighbour_list(x, box, 0.25, capacity=4, passive=passive, n_rows=n_rows)
+    want = {(i, j) for i, j in brute_force_pairs(x, box, 0.25) if i < n_rows and not passive[j]}
+    assert pairs_of(nl) == want
+    assert (nl.count[n_rows:] == 0).all()
 
 
 def test_periodic_images_found_across_the_boundary():
