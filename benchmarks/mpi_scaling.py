@@ -80,7 +80,8 @@ def launch(scene: Path, ranks: int, threads: int, steps: int, work: Path) -> dic
     r = subprocess.run([str(mpiexec), "-n", str(ranks), sys.executable, __file__, "--worker", str(scene),
                         str(out), str(steps)], env=env, capture_output=True, text=True, check=True)
     st = json.loads(r.stdout.strip().splitlines()[-1])
-    loop = st["wall_s"] - st["first_step_s"]  # the first step carries the JIT compilation
+    # the first step carries the JIT cache load, the closing checkpoint is written once a run
+    loop = st["wall_s"] - st["first_step_s"] - st.get("final_io_s", 0.0)
     n_steps = st["n_steps"] - 1
     return {"ranks": ranks, "threads": threads, "n_particles": st["n_particles"], "steps": n_steps,
             "step_s": loop / n_steps, "halo_s_per_step": st["halo_s"] / st["n_steps"],

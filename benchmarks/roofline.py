@@ -231,6 +231,12 @@ def _kernel_w(f1, f2):
     return {"add": 1 + 2 * f2 + 2 * f1, "mul": 6 + 5 * f2 + 5 * f1}
 
 
+def _kernel_w_beside_dw(f1, f2):
+    """W from the (k - q)^4 powers dW/dr already made (kernels.quintic_w_dw): t p, the
+    weights, the sum and the norm."""
+    return {"add": f2 + f1, "mul": 2 + 2 * f2 + 2 * f1}
+
+
 def _sep(dim):
     """x_i - x_j on each axis; min_image folds a periodic axis only past L / 2 (a compare,
     0 flops; the rare fold is not counted)."""
@@ -310,8 +316,8 @@ def pair_model(pass_: str, dim: int, fr: dict, flags: dict) -> dict:
             row += V + 8  # grad_rho_i; drho written
         if VISC:
             ns = fr["ns"]
-            _acc(c, {"add": dim, "div": 1}, ns)  # w = v_a - v~_b; nu_b = mu / rho_b
-            _acc(c, {"mul": 2, "add": 2, "div": 1}, ns)  # Szewc mean viscosity (eq 6)
+            _acc(c, {"add": dim}, ns)  # w = v_a - v~_b
+            _acc(c, {"mul": 2, "add": 2, "div": 1}, ns)  # Szewc (eq 6): (rho_b mu_a + rho_a mu_b) / (rho_a + rho_b)
             if MORRIS:
                 _acc(c, {"mul": 4, "add": 1, "div": 1}, ns)  # 2 V_b mu r2 gw / (r2 + eta2)
                 _acc(c, {"mul": dim, "add": dim}, ns)  # a += sm w
@@ -326,7 +332,7 @@ def pair_model(pass_: str, dim: int, fr: dict, flags: dict) -> dict:
             row += 1 if not flags["interface"] else 0
         _acc(c, {"mul": 1 + dim, "add": dim})  # s *= gw; a += s d
         if SHIFT:
-            _acc(c, _kernel_w(f1, f2))
+            _acc(c, _kernel_w_beside_dw(f1, f2))
             _acc(c, {"mul": 4, "add": 1})  # 1 + A (W / W(dx))^4 as two squarings (arcp: * 1/W(dx))
             _acc(c, {"mul": 2})  # cw = V_b gw sw
             _acc(c, {"mul": dim, "add": dim})  # gradC += cw d

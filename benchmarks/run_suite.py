@@ -15,7 +15,9 @@ What it runs:
   1 and 2 threads, interleaved over the repeats, each going on (`--restart`) from a
   copy of one untimed warm-up run of the case's `warmup` steps (benchmarks/cases.py), so
   the timing sees particles as a run has them, not the initial lattice; time per step
-  excludes the first step (JIT cache load); particle-steps/s and pair evaluations/s as RunStats counts them;
+  excludes the first step (JIT cache load) and the closing checkpoint (RunStats.final_io_s;
+  written once a run, it was 20 % of the 6 timed shear-wave steps); particle-steps/s and
+  pair evaluations/s as RunStats counts them;
   peak resident memory of the process;
 - memory per particle: the growth of peak RSS between two sizes of the same case
   (interpreter, Numba and JIT code cancel), against `airblast estimate`'s model;
@@ -141,7 +143,8 @@ def launch(scene: str, over: dict, steps: int, threads: int, work: Path, tag: st
         return {"error": (r.stderr.strip().splitlines() or ["?"])[-1], "loadavg_before": load}
     st = json.loads(r.stdout.strip().splitlines()[-1])
     n = st["n_steps"]
-    loop = st["wall_s"] - st["first_step_s"]
+    # the first step carries the JIT cache load, the closing checkpoint is written once a run
+    loop = st["wall_s"] - st["first_step_s"] - st.get("final_io_s", 0.0)
     step_s = loop / max(n - 1, 1)
     return {"n_particles": st["n_particles"], "n_steps": n, "step_s": step_s,
             "particle_steps_per_s": st["n_particles"] / step_s,

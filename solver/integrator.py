@@ -16,10 +16,11 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .neighbours import wrap_into_box
 from .particles import ParticleSet
 from .scheme import Evaluation, Scheme
 from .terms.eos import apply_eos
-from .terms.shifting import apply_shift
+from .terms.shifting import apply_shift, max_fluid_speed
 
 
 @nb.njit(cache=True, parallel=True)
@@ -32,7 +33,7 @@ def _predict(x, v, a, kind, dt, lo, length, periodic, v_eval):
             if kind[i] <= 2:  # fluid; walls and buffers move at their prescribed velocity
                 x[i, k] += dt * v[i, k]
                 if periodic[k]:
-                    x[i, k] = lo[k] + (x[i, k] - lo[k]) % length[k]
+                    x[i, k] = wrap_into_box(x[i, k], lo[k], length[k])
             v_eval[i, k] = v[i, k] + 0.5 * dt * a[i, k] if kind[i] == 0 else v[i, k]
 
 
@@ -123,14 +124,10 @@ class PredictorCorrector:
     def _shift(self, ps: ParticleSet, ev: Evaluation, dt: float) -> None:
         """Sun et al. 2017 shifting with CFL = C1 and Ma = max|u| / c (see terms.shifting)."""
         cfg = self.scheme.cfg
-        fluid = ps.kind == 0
-        umax = float(np.sqrt((ps.v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
-        umax = self.scheme.comm.allreduce(umax, "max")  # Ma of the whole flow, all ranks
+        umax = self.scheme.comm.allreduce(max_fluid_speed(ps.v, ps.kind), "max")  # Ma of the whole flow
         ma = umax / float(cfg.phases.c.max())
         coeff = cfg.C[0] * ma * self.scheme.radius**2
         cap = cfg.shifting.max_displacement * cfg.dx
-        apply_shift(ps.x, ps.v, ps.kind, ev.gradc, ev.gradv, coeff, cap,
-                    cfg.shifting.velocity_correction)
         box = cfg.box
-        for k in np.nonzero(box.periodic)[0]:
-            ps.x[:, k] = box.lo[k] + (ps.x[:, k] - box.lo[k]) % box.length[k]
+        apply_shift(ps.x, ps.v, ps.kind, ev.gradc, ev.gradv, coeff, cap,
+                    cfg.shifting.velocity_correction, box.lo, box.length, box.periodic)

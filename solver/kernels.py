@@ -55,6 +55,23 @@ def quintic_dw(r, h, norm):
     return norm * d / h
 
 
+@nb.njit(cache=True, inline="always")
+def quintic_w_dw(r, h, norm):
+    """(W, dW/dr) of the quintic spline (eq 2) from one set of (k - q)_+ powers, for a
+    pass that needs both (particle shifting): about a dozen flops per pair fewer than
+    the two functions."""
+    q = r / h
+    t3 = max(3.0 - q, 0.0)
+    t2 = max(2.0 - q, 0.0)
+    t1 = max(1.0 - q, 0.0)
+    p3 = t3 * t3 * t3 * t3
+    p2 = t2 * t2 * t2 * t2
+    p1 = t1 * t1 * t1 * t1
+    w = t3 * p3 - 6.0 * t2 * p2 + 15.0 * t1 * p1
+    d = -5.0 * p3 + 30.0 * p2 - 75.0 * p1
+    return norm * w, norm * d / h
+
+
 #: kernel numbers for :func:`kernel_w` / :func:`kernel_dw`
 QUINTIC = 0
 
@@ -78,6 +95,14 @@ def kernel_dw(kid, r, h, norm):
     if kid == QUINTIC:
         return quintic_dw(r, h, norm)
     return math.nan
+
+
+@nb.njit(cache=True, inline="always")
+def kernel_w_dw(kid, r, h, norm):
+    """(W, dW/dr) of kernel number ``kid`` in one evaluation (see :func:`kernel_w`)."""
+    if kid == QUINTIC:
+        return quintic_w_dw(r, h, norm)
+    return math.nan, math.nan
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,15 @@ def min_image(d, k, length, periodic):
 
 
 @nb.njit(cache=True, inline="always")
+def wrap_into_box(xk, lo, length):
+    """A coordinate on a periodic axis folded into [lo, lo + L). Only the particles that
+    crossed the boundary this step pay for the modulo."""
+    if xk < lo or xk >= lo + length:
+        xk = lo + (xk - lo) % length
+    return xk
+
+
+@nb.njit(cache=True, inline="always")
 def separation(x, i, j, dim, length, periodic):
     """x_i - x_j as three components (zeros beyond dim), periodic images folded."""
     d0 = min_image(x[i, 0] - x[j, 0], 0, length, periodic)
@@ -169,6 +178,21 @@ def _gap(d, u, cs):
 FAR = 1e150
 
 
+@nb.njit(cache=True, parallel=True)
+def _sorted_copy(xf, order, passive):
+    """The candidates' copy: positions in cell order, passive ones at FAR; and the slot
+    of each particle in it (the inverse of ``order``)."""
+    n, dim = xf.shape
+    xs = np.empty((n, dim))
+    slot = np.empty(n, np.int64)
+    for s in nb.prange(n):
+        j = order[s]
+        slot[j] = s
+        for k in range(dim):
+            xs[s, k] = FAR if passive[j] else xf[j, k]
+    return xs, slot
+
+
 @nb.njit(cache=True, inline="always")
 def _scan(xs, order, s0, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap):
     """Candidates s0..s1-1 of the cell-sorted copy against x_i (image-shifted): each is
@@ -219,6 +243,14 @@ def _fill_list(xf, xs, order, slot, start, coord, u, cs, ncell, periodic, length
     nrow = span ** last
     for i in range(n_rows, n):
         count[i] = 0
+    # offsets along the row axes of every stencil row, decoded once, not by an integer
+    # division and modulo per row and particle (3D fill 124 -> 117 ms, 64,000 particles)
+    row_dk = np.empty((nrow, max(last, 1)), np.int64)
+    for row in range(nrow):
+        o = row
+        for k in range(last):
+            row_dk[row, k] = o % span - reach
+            o //= span
     for i in nb.prange(n_rows):
         cnt = 0
         xi0 = xf[i, 0]
@@ -227,13 +259,11 @@ def _fill_list(xf, xs, order, slot, start, coord, u, cs, ncell, periodic, length
         for row in range(nrow):
             # x_i less the image shift of this row's cells along the row axes
             xr0, xr1, xr2 = xi0, xi1, xi2
-            o = row
             base = 0
             g2 = 0.0
             ok = True
             for k in range(last):
-                dk = o % span - reach
-                o //= span
+                dk = row_dk[row, k]
                 ck = coord[i, k] + dk
                 if ck < 0 or ck >= ncell[k]:
                     if not periodic[k]:
@@ -334,10 +364,7 @@ def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
     grid = CellGrid.fit(x, box, radius, SUBCELLS)
     cell, coord, xf, u = grid.locate(x)
     order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
-    xs = np.ascontiguousarray(xf[order])
-    xs[passive[order]] = FAR
-    slot = np.empty(len(x), np.int64)
-    slot[order] = np.arange(len(x))
+    xs, slot = _sorted_copy(xf, order, passive)
     n = len(x)
     while True:
         store = None if reuse is None else reuse.store

@@ -55,6 +55,9 @@ class RunStats:
     halo_s: float = 0.0  # wall time in halo exchanges (rank 0; 0 in serial)
     migrate_s: float = 0.0  # wall time in migration and rebalancing (rank 0)
     ghosts_per_step: float = 0.0  # halo particles per evaluation (rank 0)
+    #: wall time of the closing checkpoint (and probe file) after the last step, in
+    #: ``wall_s``: a benchmark of a few steps takes it out of its time per step
+    final_io_s: float = 0.0
 
     @property
     def particle_steps_per_s(self) -> float:
@@ -114,13 +117,32 @@ class Progress:
 MAX_DENSITY_DEVIATION = 0.5
 
 
+@numba.njit(cache=True, parallel=True)
+def _health_scan(x, v, rho, p, kind, phase, rho0):
+    """Non-finite entries of x, v, rho, p and the largest |rho / rho0 - 1| of a fluid
+    particle, in one parallel sweep (numpy's took 2 % of a Taylor-Green step)."""
+    n, dim = x.shape
+    bad_x = bad_v = bad_rho = bad_p = 0
+    dev = 0.0
+    for i in numba.prange(n):
+        for k in range(dim):
+            bad_x += not math.isfinite(x[i, k])
+            bad_v += not math.isfinite(v[i, k])
+        bad_rho += not math.isfinite(rho[i])
+        bad_p += not math.isfinite(p[i])
+        d = abs(rho[i] / rho0[phase[i]] - 1.0) if kind[i] == 0 else 0.0
+        dev = max(dev, d)
+    return bad_x, bad_v, bad_rho, bad_p, dev
+
+
 def _health(ps: ParticleSet, rho0: np.ndarray) -> str | None:
-    for name in ("x", "v", "rho", "p"):
-        if not np.isfinite(getattr(ps, name)).all():
+    *bad, worst = _health_scan(ps.x, ps.v, ps.rho, ps.p, ps.kind, ps.phase, rho0)
+    for name, nbad in zip(("x", "v", "rho", "p"), bad):
+        if nbad:
             return f"non-finite {name}"
-    fl = ps.kind == Kind.FLUID
-    dev = np.abs(ps.rho[fl] / rho0[ps.phase[fl]] - 1.0)
-    if dev.size and dev.max() > MAX_DENSITY_DEVIATION:
+    if worst > MAX_DENSITY_DEVIATION:
+        fl = ps.kind == Kind.FLUID
+        dev = np.abs(ps.rho[fl] / rho0[ps.phase[fl]] - 1.0)
         i = int(np.argmax(dev))
         return (f"density of particle {int(ps.id[fl][i])} is {ps.rho[fl][i]:.4g} kg/m^3, "
                 f"{100 * dev[i]:.0f} % from rho0 (blow-up; is dt beyond eq 9?)")
@@ -254,16 +276,19 @@ def run(cfg: SolverConfig, ps: ParticleSet | None, rundir, *, restart: bool = Fa
                     probes.write(rundir)
                 _checkpoint(dom, rundir, ps, state, cfg)
             prog.update(state["step"], state["time"], dt, ps, psteps)
+        t_io = _time.perf_counter()
         if probes is not None:
             probes.write(rundir)
         _checkpoint(dom, rundir, ps, state, cfg)
+        final_io_s = _time.perf_counter() - t_io
     finally:
         prog.close()
         numba.set_num_threads(threads_before)
     wall = _time.perf_counter() - wall0
     return RunStats(dom.total(ps.n), nsteps, wall, first_step_s, psteps, pairs, ranks=dom.size,
                     halo_s=getattr(scheme, "halo_s", 0.0), migrate_s=dom.migrate_s,
-                    ghosts_per_step=getattr(scheme, "ghost_rows", 0) / max(getattr(scheme, "evaluations", 0), 1))
+                    ghosts_per_step=getattr(scheme, "ghost_rows", 0) / max(getattr(scheme, "evaluations", 0), 1),
+                    final_io_s=final_io_s)
 
 
 def _checkpoint(dom: Domain, rundir: Path, ps: ParticleSet, state: dict, cfg: SolverConfig) -> None:

@@ -21,7 +21,7 @@ import numba as nb
 import numpy as np
 
 from .config import SolverConfig
-from .kernels import PAIR_FASTMATH, get_kernel, kernel_dw, kernel_w
+from .kernels import PAIR_FASTMATH, get_kernel, kernel_dw, kernel_w_dw
 from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, separation
 from .parallel.comm import SerialComm
 from .particles import Kind, ParticleSet
@@ -82,7 +82,7 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
             c1 = 0.0
             c2 = 0.0
             g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
-            nu_i = mu[phase[i]] / rho[i]
+            mu_i = mu[phase[i]]
             drho_i = 0.0
             c_i = c_phase[phase[i]]
             vi0 = v[i, 0]
@@ -93,7 +93,11 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                 d0, d1, d2 = separation(x, i, j, dim, length, periodic)
                 r2 = d0 * d0 + d1 * d1 + d2 * d2
                 r = math.sqrt(r2)
-                gw = kernel_dw(KID, r, h, norm) / r  # grad_a W_ab = r_ab * gw
+                if SHIFT:
+                    w_ab, dw = kernel_w_dw(KID, r, h, norm)
+                else:
+                    dw = kernel_dw(KID, r, h, norm)
+                gw = dw / r  # grad_a W_ab = r_ab * gw
                 p_j = p[j]
                 front = True
                 if kind[j] == 1:
@@ -138,7 +142,7 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                     w0 = vi0 - v_visc[j, 0]
                     w1 = vi1 - v_visc[j, 1] if dim > 1 else 0.0
                     w2 = vi2 - v_visc[j, 2] if dim > 2 else 0.0
-                    mu_ab = szewc_mean_viscosity(rho[i], rho[j], nu_i, mu[phase[j]] / rho[j])
+                    mu_ab = szewc_mean_viscosity(rho[i], rho[j], mu_i, mu[phase[j]])
                     if MORRIS:
                         sm = morris_pair(vol[j], mu_ab, r2, gw, eta2)
                         ai0 += sm * w0
@@ -151,7 +155,7 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                 ai1 += s * d1
                 ai2 += s * d2
                 if SHIFT:
-                    cw = vol[j] * gw * shifting_weight(kernel_w(KID, r, h, norm), w_dx, shift_A, shift_n)
+                    cw = vol[j] * gw * shifting_weight(w_ab, w_dx, shift_A, shift_n)
                     c0 += cw * d0
                     c1 += cw * d1
                     c2 += cw * d2

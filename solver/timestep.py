@@ -27,7 +27,7 @@ from .terms.eos import effective_sound_speed
 CRITERIA = ("convection (C1)", "viscosity (C2)", "surface tension (C3)", "acceleration (C4)")
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def eq9_limits(v, a, rho, phase, kind, rho0, c, gamma, mu, sigma, h, C1, C2, C3, C4,
                use_visc, use_st):
     """Per-criterion minima of eq 9 over fluid particles:
@@ -43,7 +43,7 @@ def eq9_limits(v, a, rho, phase, kind, rho0, c, gamma, mu, sigma, h, C1, C2, C3,
     m2 = big
     m3 = big
     m4 = big
-    for i in range(n):
+    for i in nb.prange(n):
         if kind[i] != 0:
             continue
         k = phase[i]

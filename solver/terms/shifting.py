@@ -12,6 +12,8 @@ import math
 
 import numba as nb
 
+from ..neighbours import wrap_into_box
+
 
 @nb.njit(cache=True, inline="always")
 def shifting_weight(w_ab, w_dx, A, n):
@@ -25,8 +27,23 @@ def shifting_weight(w_ab, w_dx, A, n):
 
 
 @nb.njit(cache=True, parallel=True)
-def apply_shift(x, v, kind, gradc, gradv, coeff, cap, correct_velocity):
-    """x_a += dr_a = -coeff grad C_a, |dr_a| <= cap; v_a += grad(v)_a . dr_a."""
+def max_fluid_speed(v, kind):
+    """max |u_a| over fluid particles (0 without any): Ma = max|u| / c of eq. (23)."""
+    n, dim = v.shape
+    u2max = 0.0
+    for i in nb.prange(n):
+        u2 = 0.0
+        if kind[i] == 0:
+            for k in range(dim):
+                u2 += v[i, k] * v[i, k]
+        u2max = max(u2max, u2)
+    return math.sqrt(u2max)
+
+
+@nb.njit(cache=True, parallel=True)
+def apply_shift(x, v, kind, gradc, gradv, coeff, cap, correct_velocity, lo, length, periodic):
+    """x_a += dr_a = -coeff grad C_a, |dr_a| <= cap; v_a += grad(v)_a . dr_a; positions
+    folded back into the box along periodic axes."""
     n, dim = x.shape
     for i in nb.prange(n):
         if kind[i] != 0:
@@ -40,6 +57,8 @@ def apply_shift(x, v, kind, gradc, gradv, coeff, cap, correct_velocity):
         for k in range(dim):
             dk = -scale * gradc[i, k]
             x[i, k] += dk
+            if periodic[k]:
+                x[i, k] = wrap_into_box(x[i, k], lo[k], length[k])
             if correct_velocity:
                 for l in range(dim):
                     v[i, l] += gradv[i, l, k] * dk

@@ -5,9 +5,10 @@ import numba as nb
 
 
 @nb.njit(cache=True, inline="always")
-def szewc_mean_viscosity(rho_a, rho_b, nu_a, nu_b):
-    """mu_ab = 2 rho_a rho_b / (rho_a + rho_b) (nu_a + nu_b) / 2  (eq 6)."""
-    return rho_a * rho_b / (rho_a + rho_b) * (nu_a + nu_b)
+def szewc_mean_viscosity(rho_a, rho_b, mu_a, mu_b):
+    """mu_ab = 2 rho_a rho_b / (rho_a + rho_b) (nu_a + nu_b) / 2  (eq 6), with nu = mu / rho
+    as (rho_b mu_a + rho_a mu_b) / (rho_a + rho_b): one division per pair, not three."""
+    return (rho_b * mu_a + rho_a * mu_b) / (rho_a + rho_b)
 
 
 @nb.njit(cache=True, inline="always")

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from solver.kernels import QUINTIC_NORM, get_kernel, quintic_dw, quintic_w
+from solver.kernels import QUINTIC_NORM, get_kernel, quintic_dw, quintic_w, quintic_w_dw
 
 # validation-data 0.1: dx^d sum W on a perfect lattice (self included), neighbours r < 3h
 LATTICE_SUMS = {(2, 1.0): (1.000063, 24), (2, 1.2): (0.999944, 36), (2, 1.5): (1.000155, 68),
@@ -68,3 +68,13 @@ def test_lattice_gradient_sums(dim):
 def test_unknown_kernel_refused():
     with pytest.raises(ValueError, match="unknown kernel"):
         get_kernel("gaussian")
+
+
+def test_fused_w_dw_equals_the_two_functions():
+    """quintic_w_dw (the shifting force pass) is W and dW/dr of the separate functions,
+    in every branch of the spline and beyond the support."""
+    h, norm = 0.9, QUINTIC_NORM[2] / 0.9**2
+    for r in np.linspace(0.0, 3.3 * h, 397):
+        w, dw = quintic_w_dw(float(r), h, norm)
+        assert w == pytest.approx(quintic_w(float(r), h, norm), rel=1e-13, abs=1e-16)
+        assert dw == pytest.approx(quintic_dw(float(r), h, norm), rel=1e-13, abs=1e-16)
