@@ -198,8 +198,9 @@ def _scan(xs, order, s0, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap):
     """Candidates s0..s1-1 of the cell-sorted copy against x_i (image-shifted): each is
     written at the next free slot of row i and kept by advancing the count past it
     (branch-free: about half the candidates are in range, a branch on the distance was
-    mispredicted half the time). Returns the count."""
-    for s in range(s0, s1):
+    mispredicted half the time). Returns the count. The slots run unsigned: Numba's
+    wrap of a possibly negative index at each load was a fifth of the fill."""
+    for s in range(nb.uint64(s0), nb.uint64(s1)):
         d = xr0 - xs[s, 0]
         r2 = d * d
         if dim > 1:
