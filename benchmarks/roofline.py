@@ -295,7 +295,10 @@ def pair_model(pass_: str, dim: int, fr: dict, flags: dict) -> dict:
         _acc(c, _r2(dim))
         _acc(c, {"sqrt": 1})
         _acc(c, _kernel_dw(f1, f2))
-        _acc(c, {"div": 1})  # gw = dw / r
+        if flags["viscosity"]:  # one reciprocal for 1/r and (rho_a + rho_b)(r2 + eta2)
+            _acc(c, {"add": 2, "mul": 5, "div": 1})
+        else:
+            _acc(c, {"div": 1})  # gw = dw / r
         _acc(c, {"mul": dim, "add": dim - 1}, fr["wall_nbr"])  # which face of a wall particle
         _acc(c, {"add": 1, "mul": 1}, 1 - fr["xp"])  # eq 5a: -V_b (p_a + p_b)
         if flags["interface"]:  # Hu & Adams: -(p_a V_a^2 + p_b V_b^2) / V_a, p_a V_a^2 hoisted
@@ -317,13 +320,13 @@ def pair_model(pass_: str, dim: int, fr: dict, flags: dict) -> dict:
         if VISC:
             ns = fr["ns"]
             _acc(c, {"add": dim}, ns)  # w = v_a - v~_b
-            _acc(c, {"mul": 2, "add": 2, "div": 1}, ns)  # Szewc (eq 6): (rho_b mu_a + rho_a mu_b) / (rho_a + rho_b)
+            _acc(c, {"mul": 2, "add": 1}, ns)  # Szewc (eq 6) numerator rho_b mu_a + rho_a mu_b
             if MORRIS:
-                _acc(c, {"mul": 4, "add": 1, "div": 1}, ns)  # 2 V_b mu r2 gw / (r2 + eta2)
+                _acc(c, {"mul": 5}, ns)  # 2 V_b mu_num r2 gw inv_den
                 _acc(c, {"mul": dim, "add": dim}, ns)  # a += sm w
             else:
                 _acc(c, {"mul": dim, "add": dim - 1}, ns)  # w . d
-                _acc(c, {"mul": 3, "add": 2, "div": 1}, ns)  # K V_b mu (w.d) / (r2 + eta2); s +=
+                _acc(c, {"mul": 4, "add": 1}, ns)  # K V_b mu_num (w.d) inv_den; s +=
             gathered += 1 + 1  # noslip_j, phase_j (mu table in L1)
             if not CONT:
                 gathered += 8  # rho_j

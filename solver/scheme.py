@@ -34,7 +34,7 @@ from .terms.interface import density_weighted_pressure_pair, number_density_pres
 from .terms.shifting import shifting_weight
 from .terms.surface_tension import csf_force, make_colour_gradient, make_curvature
 from .terms.walls import escaped_through_walls, make_wall_state
-from .terms.viscosity import cleary_pair, morris_pair, szewc_mean_viscosity
+from .terms.viscosity import cleary_pair, morris_pair, szewc_viscosity_numerator, viscous_denominator
 from .timestep import eq9_limits, time_step
 
 _PASS_CACHE: dict = {}
@@ -97,7 +97,13 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                     w_ab, dw = kernel_w_dw(KID, r, h, norm)
                 else:
                     dw = kernel_dw(KID, r, h, norm)
-                gw = dw / r  # grad_a W_ab = r_ab * gw
+                if VISC:  # one reciprocal for 1/r and the viscous denominator (terms.viscosity)
+                    den = viscous_denominator(rho[i], rho[j], r2, eta2)
+                    inv = 1.0 / (r * den)
+                    gw = dw * den * inv  # grad_a W_ab = r_ab * gw
+                    inv_den = r * inv
+                else:
+                    gw = dw / r
                 p_j = p[j]
                 front = True
                 if kind[j] == 1:
@@ -142,14 +148,14 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                     w0 = vi0 - v_visc[j, 0]
                     w1 = vi1 - v_visc[j, 1] if dim > 1 else 0.0
                     w2 = vi2 - v_visc[j, 2] if dim > 2 else 0.0
-                    mu_ab = szewc_mean_viscosity(rho[i], rho[j], mu_i, mu[phase[j]])
+                    mu_num = szewc_viscosity_numerator(rho[i], rho[j], mu_i, mu[phase[j]])
                     if MORRIS:
-                        sm = morris_pair(vol[j], mu_ab, r2, gw, eta2)
+                        sm = morris_pair(vol[j], mu_num, r2, gw, inv_den)
                         ai0 += sm * w0
                         ai1 += sm * w1
                         ai2 += sm * w2
                     else:
-                        s += cleary_pair(K, vol[j], mu_ab, w0 * d0 + w1 * d1 + w2 * d2, r2, eta2)
+                        s += cleary_pair(K, vol[j], mu_num, w0 * d0 + w1 * d1 + w2 * d2, inv_den)
                 s *= gw
                 ai0 += s * d0
                 ai1 += s * d1
