@@ -125,11 +125,23 @@ def list_snapshots(rundir) -> list[Path]:
     return sorted(p for p in d.iterdir() if SNAP_RE.match(p.name))
 
 
+#: a snapshot's <Grid> element by path, with the file's (mtime, size) it was made from:
+#: write_xdmf runs after every output, and reopening every earlier snapshot each time
+#: made the outputs of a run cost O(snapshots^2)
+_GRID_CACHE: dict[Path, tuple[tuple[int, int], str]] = {}
+
+
 def write_xdmf(rundir) -> None:
     """Rewrite ``run.xdmf`` listing every snapshot as one ParaView time series."""
     rundir = Path(rundir)
     grids = []
     for snap in list_snapshots(rundir):
+        st = snap.stat()
+        stamp = (st.st_mtime_ns, st.st_size)
+        hit = _GRID_CACHE.get(snap.resolve())
+        if hit is not None and hit[0] == stamp:
+            grids.append(hit[1])
+            continue
         with h5py.File(snap, "r") as h5:
             t, n, dim = float(h5.attrs["time"]), int(h5["id"].shape[0]), int(h5.attrs["dim"])
             names = [k for k in h5.keys() if isinstance(h5[k], h5py.Dataset)]
@@ -154,9 +166,11 @@ def write_xdmf(rundir) -> None:
             attrs.append(f'<Attribute Name="{k}" AttributeType="{kind_}" Center="Node">'
                          f'<DataItem Dimensions="{dims}" Format="HDF" NumberType="{num}" '
                          f'Precision="{prec}">{rel}:/{k}</DataItem></Attribute>')
-        grids.append(f'<Grid Name="snap" GridType="Uniform"><Time Value="{t!r}"/>'
-                     f'<Topology TopologyType="Polyvertex" NumberOfElements="{n}"/>'
-                     f'<Geometry GeometryType="{geom}">{geo}</Geometry>' + "".join(attrs) + "</Grid>")
+        grid = (f'<Grid Name="snap" GridType="Uniform"><Time Value="{t!r}"/>'
+                f'<Topology TopologyType="Polyvertex" NumberOfElements="{n}"/>'
+                f'<Geometry GeometryType="{geom}">{geo}</Geometry>' + "".join(attrs) + "</Grid>")
+        _GRID_CACHE[snap.resolve()] = (stamp, grid)
+        grids.append(grid)
     xml = ('<?xml version="1.0" ?>\n<Xdmf Version="3.0"><Domain>'
            '<Grid Name="run" GridType="Collection" CollectionType="Temporal">\n'
            + "\n".join(grids) + "\n</Grid></Domain></Xdmf>\n")
