@@ -14,7 +14,6 @@ scene without viscosity does no viscous work.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba as nb
@@ -22,7 +21,8 @@ import numpy as np
 
 from .config import SolverConfig
 from .kernels import PAIR_FASTMATH, get_kernel, kernel_dw, kernel_w_dw
-from .neighbours import NeighbourList, build_neighbour_list, estimate_capacity, separation
+from .neighbours import (NeighbourList, build_neighbour_list, estimate_capacity, n_row_chunks, row_chunk,
+                         row_separations)
 from .parallel.comm import SerialComm
 from .particles import Kind, ParticleSet
 from .ramps import ramp_factor
@@ -69,134 +69,153 @@ def make_force_pass(kernel_name: str, dim: int, viscosity: str | None, gravity: 
                    wall_normal, fst, grad_rho, acc, gradc, gradv, drho):
         n = x.shape[0]
         dim = DIM
-        for i in nb.prange(n):
-            if kind[i] != 0:
-                for k in range(dim):
-                    acc[i, k] = 0.0
-                continue
-            ai0 = 0.0
-            ai1 = 0.0
-            ai2 = 0.0
-            # shifting accumulators: grad C (c*) and grad v (g<l><k> = d v_l / d x_k)
-            c0 = 0.0
-            c1 = 0.0
-            c2 = 0.0
-            g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
-            mu_i = mu[phase[i]]
-            drho_i = 0.0
-            c_i = c_phase[phase[i]]
-            vi0 = v[i, 0]
-            vi1 = v[i, 1] if dim > 1 else 0.0
-            vi2 = v[i, 2] if dim > 2 else 0.0
-            for jj in range(count[i]):
-                j = nbr[i, jj]
-                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
-                r2 = d0 * d0 + d1 * d1 + d2 * d2
-                r = math.sqrt(r2)
-                if SHIFT:
-                    w_ab, dw = kernel_w_dw(KID, r, h, norm)
-                else:
-                    dw = kernel_dw(KID, r, h, norm)
-                if VISC:  # one reciprocal for 1/r and the viscous denominator (terms.viscosity)
-                    den = viscous_denominator(rho[i], rho[j], r2, eta2)
-                    inv = 1.0 / (r * den)
-                    gw = dw * den * inv  # grad_a W_ab = r_ab * gw
-                    inv_den = r * inv
-                else:
-                    gw = dw / r
-                p_j = p[j]
-                front = True
-                if kind[j] == 1:
-                    # a wall particle seen from behind its face (a wall thinner than R):
-                    # its Adami state is the other face's (terms.walls), so it completes
-                    # a's support at a's own pressure and exerts no shear
-                    sd = d0 * wall_normal[j, 0]
-                    if dim > 1:
-                        sd += d1 * wall_normal[j, 1]
-                    if dim > 2:
-                        sd += d2 * wall_normal[j, 2]
-                    if sd < 0.0:
-                        p_j = p[i]
-                        front = False
-                if HU_ADAMS and phase[j] != phase[i]:
-                    s = number_density_pressure_pair(p[i], p_j, vol[i], vol[j])
-                elif WEIGHTED and phase[j] != phase[i]:
-                    s = density_weighted_pressure_pair(p[i], p_j, rho[i], rho[j], vol[i], vol[j])
-                else:
-                    s = pressure_pair(p[i], p_j, vol[j])
-                if CONT or SHIFT:
-                    u0 = vi0 - v[j, 0]
-                    u1 = vi1 - v[j, 1] if dim > 1 else 0.0
-                    u2 = vi2 - v[j, 2] if dim > 2 else 0.0
-                if CONT:
-                    drho_i += continuity_pair(rho[i], vol[j], (u0 * d0 + u1 * d1 + u2 * d2) * gw)
-                    # walls take part: their Adami density continues the hydrostatic profile,
-                    # so the one-sided sum of the Molteni term does not erode it
-                    if kind[j] <= 1:
-                        drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
-                        # Antuono 2010 correction -(<grad rho>_a + <grad rho>_b) of psi_ab;
-                        # a wall continues the fluid's field, so it takes the fluid's gradient
-                        jj_ = np.int64(j) if kind[j] == 0 else np.int64(i)
-                        gsum = (grad_rho[i, 0] + grad_rho[jj_, 0]) * d0
-                        if dim > 1:
-                            gsum += (grad_rho[i, 1] + grad_rho[jj_, 1]) * d1
-                        if dim > 2:
-                            gsum += (grad_rho[i, 2] + grad_rho[jj_, 2]) * d2
-                        drho_i -= delta * h * c_i * vol[j] * gsum * gw
-                if VISC and noslip[j] and front:
-                    # v_visc: v, or the virtual no-slip velocity of a wall (terms.walls)
-                    w0 = vi0 - v_visc[j, 0]
-                    w1 = vi1 - v_visc[j, 1] if dim > 1 else 0.0
-                    w2 = vi2 - v_visc[j, 2] if dim > 2 else 0.0
-                    mu_num = szewc_viscosity_numerator(rho[i], rho[j], mu_i, mu[phase[j]])
-                    if MORRIS:
-                        sm = morris_pair(vol[j], mu_num, r2, gw, inv_den)
-                        ai0 += sm * w0
-                        ai1 += sm * w1
-                        ai2 += sm * w2
+        for c in nb.prange(n_row_chunks(n)):
+            # pair geometry and kernel of a row first, in loops LLVM vectorises
+            # (neighbours.row_separations): separations, |r|; gw = dW/dr / r, W (shifting),
+            # 1 / viscous denominator
+            sep = np.empty((4, nbr.shape[1]))
+            kw = np.empty((3, nbr.shape[1]))
+            start, stop = row_chunk(c, n)
+            for i in range(start, stop):
+                if kind[i] != 0:
+                    for k in range(dim):
+                        acc[i, k] = 0.0
+                    continue
+                ai0 = 0.0
+                ai1 = 0.0
+                ai2 = 0.0
+                # shifting accumulators: grad C (c*) and grad v (g<l><k> = d v_l / d x_k)
+                c0 = 0.0
+                c1 = 0.0
+                c2 = 0.0
+                g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+                mu_i = mu[phase[i]]
+                drho_i = 0.0
+                c_i = c_phase[phase[i]]
+                vi0 = v[i, 0]
+                vi1 = v[i, 1] if dim > 1 else 0.0
+                vi2 = v[i, 2] if dim > 2 else 0.0
+                cnt = count[i]
+                row_separations(x, i, nbr, cnt, dim, length, periodic, sep)
+                rho_i = rho[i]
+                for jj in range(cnt):
+                    r = sep[3, jj]
+                    if SHIFT:
+                        w_ab, dw = kernel_w_dw(KID, r, h, norm)
+                        kw[1, jj] = w_ab
                     else:
-                        s += cleary_pair(K, vol[j], mu_num, w0 * d0 + w1 * d1 + w2 * d2, inv_den)
-                s *= gw
-                ai0 += s * d0
-                ai1 += s * d1
-                ai2 += s * d2
+                        dw = kernel_dw(KID, r, h, norm)
+                    if VISC:  # one reciprocal for 1/r and the viscous denominator (terms.viscosity)
+                        den = viscous_denominator(rho_i, rho[nbr[i, jj]], r * r, eta2)
+                        inv = 1.0 / (r * den)
+                        kw[0, jj] = dw * den * inv
+                        kw[2, jj] = r * inv
+                    else:
+                        kw[0, jj] = dw / r
+                for jj in range(cnt):
+                    j = nbr[i, jj]
+                    d0 = sep[0, jj]
+                    d1 = sep[1, jj] if dim > 1 else 0.0
+                    d2 = sep[2, jj] if dim > 2 else 0.0
+                    r2 = sep[3, jj] * sep[3, jj]
+                    gw = kw[0, jj]  # grad_a W_ab = r_ab * gw
+                    if SHIFT:
+                        w_ab = kw[1, jj]
+                    if VISC:
+                        inv_den = kw[2, jj]
+                    p_j = p[j]
+                    front = True
+                    if kind[j] == 1:
+                        # a wall particle seen from behind its face (a wall thinner than R):
+                        # its Adami state is the other face's (terms.walls), so it completes
+                        # a's support at a's own pressure and exerts no shear
+                        sd = d0 * wall_normal[j, 0]
+                        if dim > 1:
+                            sd += d1 * wall_normal[j, 1]
+                        if dim > 2:
+                            sd += d2 * wall_normal[j, 2]
+                        if sd < 0.0:
+                            p_j = p[i]
+                            front = False
+                    if HU_ADAMS and phase[j] != phase[i]:
+                        s = number_density_pressure_pair(p[i], p_j, vol[i], vol[j])
+                    elif WEIGHTED and phase[j] != phase[i]:
+                        s = density_weighted_pressure_pair(p[i], p_j, rho[i], rho[j], vol[i], vol[j])
+                    else:
+                        s = pressure_pair(p[i], p_j, vol[j])
+                    if CONT or SHIFT:
+                        u0 = vi0 - v[j, 0]
+                        u1 = vi1 - v[j, 1] if dim > 1 else 0.0
+                        u2 = vi2 - v[j, 2] if dim > 2 else 0.0
+                    if CONT:
+                        drho_i += continuity_pair(rho[i], vol[j], (u0 * d0 + u1 * d1 + u2 * d2) * gw)
+                        # walls take part: their Adami density continues the hydrostatic profile,
+                        # so the one-sided sum of the Molteni term does not erode it
+                        if kind[j] <= 1:
+                            drho_i += delta_diffusion_pair(delta, h, c_i, rho[i], rho[j], vol[j], gw)
+                            # Antuono 2010 correction -(<grad rho>_a + <grad rho>_b) of psi_ab;
+                            # a wall continues the fluid's field, so it takes the fluid's gradient
+                            jj_ = np.int64(j) if kind[j] == 0 else np.int64(i)
+                            gsum = (grad_rho[i, 0] + grad_rho[jj_, 0]) * d0
+                            if dim > 1:
+                                gsum += (grad_rho[i, 1] + grad_rho[jj_, 1]) * d1
+                            if dim > 2:
+                                gsum += (grad_rho[i, 2] + grad_rho[jj_, 2]) * d2
+                            drho_i -= delta * h * c_i * vol[j] * gsum * gw
+                    if VISC and noslip[j] and front:
+                        # v_visc: v, or the virtual no-slip velocity of a wall (terms.walls)
+                        w0 = vi0 - v_visc[j, 0]
+                        w1 = vi1 - v_visc[j, 1] if dim > 1 else 0.0
+                        w2 = vi2 - v_visc[j, 2] if dim > 2 else 0.0
+                        mu_num = szewc_viscosity_numerator(rho[i], rho[j], mu_i, mu[phase[j]])
+                        if MORRIS:
+                            sm = morris_pair(vol[j], mu_num, r2, gw, inv_den)
+                            ai0 += sm * w0
+                            ai1 += sm * w1
+                            ai2 += sm * w2
+                        else:
+                            s += cleary_pair(K, vol[j], mu_num, w0 * d0 + w1 * d1 + w2 * d2, inv_den)
+                    s *= gw
+                    ai0 += s * d0
+                    ai1 += s * d1
+                    ai2 += s * d2
+                    if SHIFT:
+                        cw = vol[j] * gw * shifting_weight(w_ab, w_dx, shift_A, shift_n)
+                        c0 += cw * d0
+                        c1 += cw * d1
+                        c2 += cw * d2
+                        gv = -vol[j] * gw  # (v_b - v_a) = -u
+                        g00 += gv * u0 * d0
+                        g01 += gv * u0 * d1
+                        g02 += gv * u0 * d2
+                        g10 += gv * u1 * d0
+                        g11 += gv * u1 * d1
+                        g12 += gv * u1 * d2
+                        g20 += gv * u2 * d0
+                        g21 += gv * u2 * d1
+                        g22 += gv * u2 * d2
                 if SHIFT:
-                    cw = vol[j] * gw * shifting_weight(w_ab, w_dx, shift_A, shift_n)
-                    c0 += cw * d0
-                    c1 += cw * d1
-                    c2 += cw * d2
-                    gv = -vol[j] * gw  # (v_b - v_a) = -u
-                    g00 += gv * u0 * d0
-                    g01 += gv * u0 * d1
-                    g02 += gv * u0 * d2
-                    g10 += gv * u1 * d0
-                    g11 += gv * u1 * d1
-                    g12 += gv * u1 * d2
-                    g20 += gv * u2 * d0
-                    g21 += gv * u2 * d1
-                    g22 += gv * u2 * d2
-            if SHIFT:
-                cc = (c0, c1, c2)
-                gg = ((g00, g01, g02), (g10, g11, g12), (g20, g21, g22))
-                for k in range(dim):
-                    gradc[i, k] = cc[k]
-                    for l in range(dim):
-                        gradv[i, l, k] = gg[l][k]
-            if CONT:
-                drho[i] = drho_i
-            if ST:
-                ai0 += fst[i, 0]
-                ai1 += fst[i, 1] if dim > 1 else 0.0
-                ai2 += fst[i, 2] if dim > 2 else 0.0
-            inv_rho = vol[i] / m[i]
-            acc[i, 0] = ai0 * inv_rho
-            if dim > 1:
-                acc[i, 1] = ai1 * inv_rho
-            if dim > 2:
-                acc[i, 2] = ai2 * inv_rho
-            if GRAV:
-                for k in range(dim):
-                    acc[i, k] += g[k]
+                    cc = (c0, c1, c2)
+                    gg = ((g00, g01, g02), (g10, g11, g12), (g20, g21, g22))
+                    for k in range(dim):
+                        gradc[i, k] = cc[k]
+                        for l in range(dim):
+                            gradv[i, l, k] = gg[l][k]
+                if CONT:
+                    drho[i] = drho_i
+                if ST:
+                    ai0 += fst[i, 0]
+                    ai1 += fst[i, 1] if dim > 1 else 0.0
+                    ai2 += fst[i, 2] if dim > 2 else 0.0
+                inv_rho = vol[i] / m[i]
+                acc[i, 0] = ai0 * inv_rho
+                if dim > 1:
+                    acc[i, 1] = ai1 * inv_rho
+                if dim > 2:
+                    acc[i, 2] = ai2 * inv_rho
+                if GRAV:
+                    for k in range(dim):
+                        acc[i, k] += g[k]
 
     _PASS_CACHE[key] = force_pass
     return force_pass

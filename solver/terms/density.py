@@ -1,11 +1,11 @@
 """Density by kernel summation, paper eq 3 (Espanol & Revenga 2003)."""
 
-import math
 
 import numba as nb
+import numpy as np
 
 from ..kernels import PAIR_FASTMATH, kernel_dw, kernel_w
-from ..neighbours import min_image, separation
+from ..neighbours import n_row_chunks, row_chunk, row_separations
 
 
 def make_summation_density(kernel_id: int, dim: int):
@@ -21,17 +21,17 @@ def make_summation_density(kernel_id: int, dim: int):
         n = x.shape[0]
         dim = DIM  # a compile-time constant: no work on absent components
         w0 = kernel_w(KID, 0.0, h, norm)
-        for i in nb.prange(n):
-            s = w0
-            for jj in range(count[i]):
-                j = nbr[i, jj]
-                r2 = 0.0
-                for k in range(dim):
-                    d = min_image(x[i, k] - x[j, k], k, length, periodic)
-                    r2 += d * d
-                s += kernel_w(KID, math.sqrt(r2), h, norm)
-            vol[i] = 1.0 / s
-            rho[i] = m[i] * s
+        for c in nb.prange(n_row_chunks(n)):
+            sep = np.empty((4, nbr.shape[1]))
+            start, stop = row_chunk(c, n)
+            for i in range(start, stop):
+                cnt = count[i]
+                row_separations(x, i, nbr, cnt, dim, length, periodic, sep)
+                s = w0
+                for jj in range(cnt):
+                    s += kernel_w(KID, sep[3, jj], h, norm)
+                vol[i] = 1.0 / s
+                rho[i] = m[i] * s
 
     return summation_density
 
@@ -62,51 +62,66 @@ def make_renormalised_density_gradient(kernel_id: int, dim: int):
     def density_gradient(x, rho, vol, kind, nbr, count, h, norm, length, periodic, out):
         n = x.shape[0]
         dim = DIM  # a compile-time constant: no work on absent components
-        for i in nb.prange(n):
-            for k in range(dim):
-                out[i, k] = 0.0
-            if kind[i] != 0:
-                continue
-            # M = sum V (r_b - r_a) (x) grad_a W (symmetric), g = sum V (rho_b - rho_a) grad_a W
-            m00 = m01 = m02 = m11 = m12 = m22 = 0.0
-            g0 = g1 = g2 = 0.0
-            for jj in range(count[i]):
-                j = nbr[i, jj]
-                if kind[j] > 2:
+        for c in nb.prange(n_row_chunks(n)):
+            sep = np.empty((4, nbr.shape[1]))
+            start, stop = row_chunk(c, n)
+            for i in range(start, stop):
+                for k in range(dim):
+                    out[i, k] = 0.0
+                if kind[i] != 0:
                     continue
-                d0, d1, d2 = separation(x, i, j, dim, length, periodic)
-                r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                gw = kernel_dw(KID, r, h, norm) / r * vol[j]  # grad_a W_ab V_b = d * gw
-                dr = (rho[j] - rho[i]) * gw
-                g0 += dr * d0
-                g1 += dr * d1
-                g2 += dr * d2
-                m00 -= d0 * d0 * gw
-                m01 -= d0 * d1 * gw
-                m02 -= d0 * d2 * gw
-                m11 -= d1 * d1 * gw
-                m12 -= d1 * d2 * gw
-                m22 -= d2 * d2 * gw
-            if dim == 2:
-                det = m00 * m11 - m01 * m01
-                if abs(det) < 1e-6:
-                    continue
-                out[i, 0] = (m11 * g0 - m01 * g1) / det
-                out[i, 1] = (m00 * g1 - m01 * g0) / det
-            elif dim == 3:
-                c00 = m11 * m22 - m12 * m12
-                c01 = m02 * m12 - m01 * m22
-                c02 = m01 * m12 - m02 * m11
-                det = m00 * c00 + m01 * c01 + m02 * c02
-                if abs(det) < 1e-6:
-                    continue
-                c11 = m00 * m22 - m02 * m02
-                c12 = m01 * m02 - m00 * m12
-                c22 = m00 * m11 - m01 * m01
-                out[i, 0] = (c00 * g0 + c01 * g1 + c02 * g2) / det
-                out[i, 1] = (c01 * g0 + c11 * g1 + c12 * g2) / det
-                out[i, 2] = (c02 * g0 + c12 * g1 + c22 * g2) / det
-            elif m00 > 1e-6:
-                out[i, 0] = g0 / m00
+                cnt = count[i]
+                row_separations(x, i, nbr, cnt, dim, length, periodic, sep)
+                for jj in range(cnt):  # sep[3] := dW/dr / r, a loop LLVM vectorises
+                    sep[3, jj] = kernel_dw(KID, sep[3, jj], h, norm) / sep[3, jj]
+                density_gradient_row(i, rho, vol, kind, nbr, cnt, dim, sep, out)
 
     return density_gradient
+
+
+@nb.njit(cache=True, inline="always")
+def density_gradient_row(i, rho, vol, kind, nbr, cnt, dim, sep, out):
+    """Row i of :func:`make_renormalised_density_gradient` from its pair geometry ``sep``
+    (separations, sep[3] = dW/dr / r)."""
+    # M = sum V (r_b - r_a) (x) grad_a W (symmetric), g = sum V (rho_b - rho_a) grad_a W
+    m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+    g0 = g1 = g2 = 0.0
+    for jj in range(cnt):
+        j = nbr[i, jj]
+        if kind[j] > 2:
+            continue
+        d0 = sep[0, jj]
+        d1 = sep[1, jj] if dim > 1 else 0.0
+        d2 = sep[2, jj] if dim > 2 else 0.0
+        gw = sep[3, jj] * vol[j]  # grad_a W_ab V_b = d * gw
+        dr = (rho[j] - rho[i]) * gw
+        g0 += dr * d0
+        g1 += dr * d1
+        g2 += dr * d2
+        m00 -= d0 * d0 * gw
+        m01 -= d0 * d1 * gw
+        m02 -= d0 * d2 * gw
+        m11 -= d1 * d1 * gw
+        m12 -= d1 * d2 * gw
+        m22 -= d2 * d2 * gw
+    if dim == 2:
+        det = m00 * m11 - m01 * m01
+        if abs(det) < 1e-6:
+            return
+        out[i, 0] = (m11 * g0 - m01 * g1) / det
+        out[i, 1] = (m00 * g1 - m01 * g0) / det
+    elif dim == 3:
+        c00 = m11 * m22 - m12 * m12
+        c01 = m02 * m12 - m01 * m22
+        c02 = m01 * m12 - m02 * m11
+        det = m00 * c00 + m01 * c01 + m02 * c02
+        if abs(det) < 1e-6:
+            return
+        c11 = m00 * m22 - m02 * m02
+        c12 = m01 * m02 - m00 * m12
+        c22 = m00 * m11 - m01 * m01
+        out[i, 0] = (c00 * g0 + c01 * g1 + c02 * g2) / det
+        out[i, 1] = (c01 * g0 + c11 * g1 + c12 * g2) / det
+        out[i, 2] = (c02 * g0 + c12 * g1 + c22 * g2) / det
+    elif m00 > 1e-6:
+        out[i, 0] = g0 / m00
