@@ -117,6 +117,18 @@ def cpu_name() -> str:
     return "?"
 
 
+def cpu_arch() -> str:
+    """The microarchitecture Numba compiles for (LLVM's host CPU, e.g. znver3, znver4):
+    "AMD EPYC" names several, and timings of two of them do not compare (the machines of
+    this project have been both an AVX-512 and an AVX2-only EPYC)."""
+    import llvmlite.binding as llvm
+    try:
+        llvm.initialize_native_target()
+    except RuntimeError:
+        pass
+    return llvm.get_host_cpu_name()
+
+
 @nb.njit(fastmath=True, parallel=True, cache=False)  # not cached: inspect_asm needs the build
 def _fma_vector(n, a, b, nthr):
     """64 independent lanes per thread, x = x a + b: LLVM keeps them in 8 zmm registers
@@ -179,7 +191,7 @@ def _best(f, args, reps: int, trials: int = 5) -> float:
 
 def peak(threads: list[int]) -> dict:
     """Best of 5 (the least disturbed by other jobs) per measurement and thread count."""
-    out = {"cpu": cpu_name(), "cores": os.cpu_count(), "loadavg_before": loadavg(), "threads": {}}
+    out = {"cpu": cpu_name(), "cpu_arch": cpu_arch(), "cores": os.cpu_count(), "loadavg_before": loadavg(), "threads": {}}
     a, b = 0.999999, 1e-7
     big = 20_000_000  # 3 x 160 MB, far beyond the L3
     small = 32_768  # 3 x 256 kB: cache resident

@@ -59,6 +59,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 from cases import CASES as BENCH  # noqa: E402  (benchmarks/ is not a package)
+from roofline import cpu_arch  # noqa: E402
 
 #: case -> the shared case (benchmarks/cases.py: scene, overrides, warm-up) and the timed
 #: steps (default, --full); the roofline.py case of its stages has the same name
@@ -266,6 +267,8 @@ def find_baseline(results: Path, mode: str, exclude: Path) -> Path | None:
 def compare(new: dict, old: dict, threshold: float) -> tuple[list[dict], list[dict]]:
     """(all comparisons, the flagged ones): median time per step of each (case, threads)."""
     old_rows = {(r["case"], r["threads"]): r for r in old.get("cases", []) if "step_s" in r}
+    # another CPU (or one not recorded, before cpu_arch was stored) times differently
+    other_cpu = old.get("cpu_arch") != new.get("cpu_arch")
     out = []
     for r in new["cases"]:
         o = old_rows.get((r["case"], r["threads"]))
@@ -274,8 +277,12 @@ def compare(new: dict, old: dict, threshold: float) -> tuple[list[dict], list[di
         rec = {"case": r["case"], "threads": r["threads"], "old_step_s": o["step_s"], "new_step_s": r["step_s"],
                "old_loadavg_1min": o.get("loadavg_1min"), "new_loadavg_1min": r.get("loadavg_1min")}
         key = ("n_particles", "n_steps", "warmup_steps")
-        if tuple(o.get(k, 0) for k in key) != tuple(r.get(k, 0) for k in key):
+        if other_cpu:
             rec["comparable"] = False
+            rec["why"] = f"other CPU ({old.get('cpu_arch', 'not recorded')} -> {new.get('cpu_arch')})"
+        elif tuple(o.get(k, 0) for k in key) != tuple(r.get(k, 0) for k in key):
+            rec["comparable"] = False
+            rec["why"] = "particles, steps or warm-up differ"
         else:
             rec["comparable"] = True
             rec["change"] = r["step_s"] / o["step_s"] - 1.0
@@ -394,7 +401,7 @@ def report(res: dict) -> str:
         L.append(f"  baseline {res['baseline']} (threshold {100 * res['threshold']:.0f} %):")
         for c in res.get("comparison", []):
             if not c["comparable"]:
-                L.append(f"    {c['case']} {c['threads']} thr: not comparable (particles, steps or warm-up differ)")
+                L.append(f"    {c['case']} {c['threads']} thr: not comparable ({c.get('why', 'particles, steps or warm-up differ')})")
                 continue
             L.append(f"    {c['case']:22s} {c['threads']} thr  {1e3 * c['old_step_s']:8.2f} -> {1e3 * c['new_step_s']:8.2f} ms/step "
                      f"({100 * c['change']:+.1f} %)  load {c['old_loadavg_1min']} -> {c['new_loadavg_1min']}"
@@ -459,7 +466,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     res = {"stamp": stamp, "date": f"{now:%Y-%m-%d}", "created": now.isoformat(timespec="seconds"),
            "commit": sha, "dirty": dirty, "mode": mode, "threads": a.threads, "repeats": repeats,
-           "threshold": a.threshold, "cpu_count": os.cpu_count(), "loadavg_before": loadavg(),
+           "threshold": a.threshold, "cpu_count": os.cpu_count(), "cpu_arch": cpu_arch(), "loadavg_before": loadavg(),
            "skipped": skipped, "python": sys.version.split()[0]}
     print(f"suite {stamp}: {list(cases)} x threads {a.threads} x {repeats} repeats"
           + (f"; skipped {skipped}" if skipped else ""), flush=True)
