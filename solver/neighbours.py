@@ -296,6 +296,7 @@ def _fill_list(xf, xs, order, slot, start, coord, u, cs, ncell, periodic, length
             o //= span
     for i in nb.prange(n_rows):
         cnt = 0
+        si = slot[i]
         xi0 = xf[i, 0]
         xi1 = xf[i, 1] if dim > 1 else 0.0
         xi2 = xf[i, 2] if dim > 2 else 0.0
@@ -359,7 +360,6 @@ def _fill_list(xf, xs, order, slot, start, coord, u, cs, ncell, periodic, length
                         xr2 += bshift
                 else:
                     break
-                si = slot[i]
                 if s0 <= si < s1:
                     cnt = _scan(xs, order, s0, si, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap)
                     cnt = _scan(xs, order, si + 1, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap)
@@ -413,8 +413,8 @@ def build_neighbour_list(x: np.ndarray, box: Box, radius: float, capacity: int,
         store = None if reuse is None else reuse.store
         if store is None or store.shape[0] < n or store.shape[1] != capacity:
             # headroom: inflow adds rows. Unsigned: Numba wraps a signed index that could
-            # be negative at every j-indexed load; without it the force and density-gradient
-            # passes took 4-5 % less
+            # be negative at every j-indexed load; unsigned, the force and density-gradient
+            # passes take 4-5 % less
             store = np.empty((n + n // 8, capacity), np.uint32)
         nbr = store[:n]
         count = np.empty(n, np.int32)
