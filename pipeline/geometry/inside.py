@@ -177,8 +177,7 @@ def _bin_tris(tri, lo, cell, nb3, reach):
                         ctr[0] = lo[0] + (a + 0.5) * cell
                         ctr[1] = lo[1] + (b + 0.5) * cell
                         ctr[2] = lo[2] + (c + 0.5) * cell
-                        q = closest_on_triangle(ctr, tri[t, 0], tri[t, 1], tri[t, 2])
-                        if ((ctr - q) ** 2).sum() > r2:
+                        if dist2_to_triangle(ctr, tri, t) > r2:
                             continue
                         cid = (a * nb3[1] + b) * nb3[2] + c
                         if pas == 0:
@@ -190,36 +189,53 @@ def _bin_tris(tri, lo, cell, nb3, reach):
 
 
 @nb.njit(cache=True, inline="always")
-def closest_on_triangle(p, a, b, c):
-    """Closest point to p on triangle abc (Ericson 2005, 5.1.5)."""
-    ab = b - a
-    ac = c - a
-    ap = p - a
-    d1 = ab @ ap
-    d2 = ac @ ap
+def closest_on_triangle(p, tri, t):
+    """Closest point (x, y, z) to p on triangle tri[t] (Ericson 2005, 5.1.5), in
+    scalars: the array form allocated a temporary per difference, which made this,
+    the inner loop of every distance query, allocation-bound."""
+    ax, ay, az = tri[t, 0, 0], tri[t, 0, 1], tri[t, 0, 2]
+    abx, aby, abz = tri[t, 1, 0] - ax, tri[t, 1, 1] - ay, tri[t, 1, 2] - az
+    acx, acy, acz = tri[t, 2, 0] - ax, tri[t, 2, 1] - ay, tri[t, 2, 2] - az
+    px, py, pz = p[0] - ax, p[1] - ay, p[2] - az
+    d1 = abx * px + aby * py + abz * pz
+    d2 = acx * px + acy * py + acz * pz
     if d1 <= 0 and d2 <= 0:
-        return a
-    bp = p - b
-    d3 = ab @ bp
-    d4 = ac @ bp
+        return ax, ay, az
+    # b - p relations from a's: bp = ap - ab, cp = ap - ac
+    abab = abx * abx + aby * aby + abz * abz
+    abac = abx * acx + aby * acy + abz * acz
+    acac = acx * acx + acy * acy + acz * acz
+    d3 = d1 - abab
+    d4 = d2 - abac
     if d3 >= 0 and d4 <= d3:
-        return b
+        return ax + abx, ay + aby, az + abz
     vc = d1 * d4 - d3 * d2
     if vc <= 0 and d1 >= 0 and d3 <= 0:
-        return a + ab * (d1 / (d1 - d3))
-    cp = p - c
-    d5 = ab @ cp
-    d6 = ac @ cp
+        v = d1 / (d1 - d3)
+        return ax + v * abx, ay + v * aby, az + v * abz
+    d5 = d1 - abac
+    d6 = d2 - acac
     if d6 >= 0 and d5 <= d6:
-        return c
+        return ax + acx, ay + acy, az + acz
     vb = d5 * d2 - d1 * d6
     if vb <= 0 and d2 >= 0 and d6 <= 0:
-        return a + ac * (d2 / (d2 - d6))
+        w = d2 / (d2 - d6)
+        return ax + w * acx, ay + w * acy, az + w * acz
     va = d3 * d6 - d5 * d4
     if va <= 0 and (d4 - d3) >= 0 and (d5 - d6) >= 0:
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return ax + abx + w * (acx - abx), ay + aby + w * (acy - aby), az + abz + w * (acz - abz)
     den = 1.0 / (va + vb + vc)
-    return a + ab * (vb * den) + ac * (vc * den)
+    v = vb * den
+    w = vc * den
+    return ax + abx * v + acx * w, ay + aby * v + acy * w, az + abz * v + acz * w
+
+
+@nb.njit(cache=True, inline="always")
+def dist2_to_triangle(p, tri, t):
+    """Squared distance from p to triangle tri[t]."""
+    cx, cy, cz = closest_on_triangle(p, tri, t)
+    return (p[0] - cx) ** 2 + (p[1] - cy) ** 2 + (p[2] - cz) ** 2
 
 
 @nb.njit(cache=True, inline="always")
@@ -237,15 +253,16 @@ def bin_of(p, lo, cell, nb3):
 @nb.njit(cache=True, inline="always")
 def closest_of_items(tri, items, s0, s1, p, best, bt, bc):
     """The nearest of triangles items[s0:s1] to p if nearer than ``best``:
-    (distance, triangle, closest point), else the (best, bt, bc) given."""
+    (distance, triangle), its closest point written into ``bc``; else (best, bt)."""
+    b2 = best * best
     for s in range(s0, s1):
         t = items[s]
-        c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
-        d = math.sqrt(((p - c) ** 2).sum())
-        if d < best:
-            best, bt = d, t
-            bc = c
-    return best, bt, bc
+        cx, cy, cz = closest_on_triangle(p, tri, t)
+        d2 = (p[0] - cx) ** 2 + (p[1] - cy) ** 2 + (p[2] - cz) ** 2
+        if d2 < b2:
+            b2, bt = d2, t
+            bc[0], bc[1], bc[2] = cx, cy, cz
+    return (math.sqrt(b2) if bt >= 0 else best), bt
 
 
 @nb.njit(cache=True, parallel=True)
@@ -254,13 +271,12 @@ def _closest(tri, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
         p = pts[q]
         best = dmax
         bt = -1
-        bc = np.zeros(3)
+        out_c[q] = 0.0
         cid = bin_of(p, lo, cell, nb3)
         if cid >= 0:
-            best, bt, bc = closest_of_items(tri, items, start[cid], start[cid + 1], p, best, bt, bc)
+            best, bt = closest_of_items(tri, items, start[cid], start[cid + 1], p, best, bt, out_c[q])
         out_d[q] = best
         out_t[q] = bt
-        out_c[q] = bc
 
 
 def closest(grid: TriGrid, pts: np.ndarray, dmax: float):

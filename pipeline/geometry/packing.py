@@ -83,7 +83,7 @@ from solver.kernels import get_kernel, kernel_dw, kernel_w
 from solver.neighbours import Box, build_neighbour_list, estimate_capacity
 from solver.particles import Kind, ParticleSet
 
-from .inside import TriGrid, bin_of, closest, closest_of_items, closest_on_triangle, contains_binned
+from .inside import TriGrid, bin_of, closest, closest_of_items, contains_binned, dist2_to_triangle
 from .patches import PatchedMesh
 
 #: largest step of one iteration, in dx (and at most half the distance to the wall)
@@ -145,8 +145,7 @@ def _candidates(tri, lo, cell, nb3, start, items, pts, cutoff, count_only, cnt, 
         if cid >= 0:
             for s in range(start[cid], start[cid + 1]):
                 t = items[s]
-                c = closest_on_triangle(p, tri[t, 0], tri[t, 1], tri[t, 2])
-                if ((p - c) ** 2).sum() < cutoff * cutoff:
+                if dist2_to_triangle(p, tri, t) < cutoff * cutoff:
                     if not count_only:
                         out[n] = t
                     n += 1
@@ -159,11 +158,9 @@ def _candidates(tri, lo, cell, nb3, start, items, pts, cutoff, count_only, cnt, 
 def _closest_listed(tri, start, items, rows, pts, dmax, out_d, out_t, out_c):
     """:func:`pipeline.geometry.inside.closest` of point q over candidate row rows[q]."""
     for q in nb.prange(pts.shape[0]):
-        best, bt, bc = closest_of_items(tri, items, start[rows[q]], start[rows[q] + 1], pts[q],
-                                        dmax, -1, np.zeros(3))
-        out_d[q] = best
-        out_t[q] = bt
-        out_c[q] = bc
+        out_c[q] = 0.0
+        out_d[q], out_t[q] = closest_of_items(tri, items, start[rows[q]], start[rows[q] + 1], pts[q],
+                                              dmax, -1, out_c[q])
 
 
 class _NearFaces:
@@ -215,12 +212,13 @@ class _Problem:
         self.kernel = kernel
         self.walls = fluid.submesh(fluid.wall_groups())
         self.wall_normals = self.walls.face_normals()
-        # support: the movers' neighbours (band + 3h + skin) and, for the metrics, the
-        # complete supports of the frozen fluid ring within 3h beyond the band ("interior")
-        self.reach = band + 2 * kernel.support * h + dx
-        grid = TriGrid(self.walls.triangles, cell=max(self.reach / 3, dx), reach=self.reach)
-        d, t, _ = closest(grid, ps.x, self.reach)
+        radius = kernel.support * h
+        # the exact wall distance only where it decides who moves and the metric groups
+        cut = max(band, R) + dx
+        grid = TriGrid(self.walls.triangles, cell=dx, reach=cut)
+        d, t, _ = closest(grid, ps.x, cut)
         del grid
+        d[t < 0] = np.inf
         # the bounding step only needs faces within 2 dx (steps are <= STEP_CAP dx)
         self.near = 2.0 * dx
         perm = fluid.submesh(fluid.permeable_groups())
@@ -228,23 +226,35 @@ class _Problem:
         if len(perm.faces):
             pg = TriGrid(perm.triangles, cell=max((R + 2 * dx) / 3, dx), reach=R + 2 * dx)
             near_perm = closest(pg, ps.x, R + 2 * dx)[1] >= 0
-        self.sup = np.flatnonzero((ps.kind != Kind.MARKER) & (t >= 0))
-        k = ps.kind[self.sup]
-        ds = d[self.sup]
+        fl_all, wl_all = ps.kind == Kind.FLUID, ps.kind == Kind.WALL
+        movable = ((fl_all & (d < band)) | (wl_all & (d < R - dx))) & ~near_perm
+        on = np.flatnonzero(ps.kind != Kind.MARKER)
+        lat = _LatticeIndex(ps.x[on], dx)
+        # support: the particles within reach of a mover's lattice point (a mover moves
+        # < dx): its neighbours, and the complete supports of the frozen particles whose
+        # kernel sum a mover can change (the metrics' "interior")
+        dmov = lat.distance_to(ps.x[movable], ps.x[on])
+        keep = dmov <= 2 * radius + 2 * dx
+        self.sup = on[keep]
+        box = _container(lat, ps.x[self.sup[wl_all[self.sup]]], radius)
+        self.x0 = np.concatenate([ps.x[self.sup], box])
+        k = np.concatenate([ps.kind[self.sup], np.full(len(box), -1, ps.kind.dtype)])
+        ds = np.concatenate([d[self.sup], np.full(len(box), np.inf)])
         self.d0 = ds
+        self.affected = np.concatenate([dmov[keep] <= radius + dx, np.zeros(len(box), bool)])
         fl, wl = k == Kind.FLUID, k == Kind.WALL
         self.fluid_mask, self.wall_mask = fl, wl
-        self.near_perm = near_perm[self.sup]
+        self.near_perm = np.concatenate([near_perm[self.sup], np.zeros(len(box), bool)])
         self.side = np.where(fl, -1.0, 1.0)      # along the face normal (out of the fluid)
-        self.movable = ((fl & (ds < band)) | (wl & (ds < R - dx))) & ~self.near_perm
+        self.movable = np.concatenate([movable[self.sup], np.zeros(len(box), bool)])
         self.layer = self.movable & (ds < dx)
-        self.thin = np.zeros(len(self.sup), bool)
+        self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
         self.projected, self.ray = np.empty(0, np.int64), np.empty((0, 3))   # last projection
         # ``bound`` asks for distances up to 2 dx at points within DISP_CAP dx of the
         # lattice point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
         mov = np.flatnonzero(self.movable)
-        self.faces = _NearFaces(self.walls.triangles, ps.x[self.sup[mov]], (DISP_CAP + 2.25) * dx, dx)
+        self.faces = _NearFaces(self.walls.triangles, self.x0[mov], (DISP_CAP + 2.25) * dx, dx)
 
     def neighbours(self, x, radius):
         box = Box.make(x.min(0) - 1e-9, x.max(0) + 1e-9, [False] * 3)
@@ -337,17 +347,70 @@ class _Problem:
         return q, np.minimum(dist, 0.5 * dx), dist < 0.5 * dx * (1.0 - 1e-3)
 
 
+class _LatticeIndex:
+    """Integer keys of the lattice the particles were built on (lattice.py): the
+    frozen particles sit on it exactly, and the packing asks which lattice points
+    near the walls hold no particle and how far each one is from the movers."""
+
+    def __init__(self, x: np.ndarray, dx: float):
+        self.dx = dx
+        self.origin = x[0] - dx * np.round(x[0] / dx)
+        k = np.round((x - self.origin) / dx)
+        off = np.abs(x - self.origin - k * dx).max() if len(x) else 0.0
+        if off > 1e-3 * dx:
+            raise ValueError(f"pack: the particles are not on a lattice of spacing dx = {dx:g} m "
+                             f"(offset {off / dx:.2g} dx): pack the file written by `airblast lattice`, "
+                             "with the scene's dx")
+        self.keys = k.astype(np.int64)
+        self.lo = self.keys.min(0)
+        self.shape = self.keys.max(0) - self.lo + 1
+
+    def index(self, x: np.ndarray, pad: int = 0):
+        """Grid index of points x in the lattice's box grown by ``pad`` points."""
+        return np.round((x - self.origin) / self.dx).astype(np.int64) - self.lo + pad
+
+    def distance_to(self, src: np.ndarray, at: np.ndarray) -> np.ndarray:
+        """Distance from each lattice point ``at`` to the nearest of the lattice
+        points ``src`` (exact Euclidean distance transform; inf without sources)."""
+        if not len(src):
+            return np.full(len(at), np.inf)
+        from scipy.ndimage import distance_transform_edt
+        free = np.ones(tuple(self.shape), bool)
+        free[tuple(self.index(src).T)] = False
+        return distance_transform_edt(free, sampling=self.dx)[tuple(self.index(at).T)]
+
+
+def _container(lat: _LatticeIndex, wall: np.ndarray, radius: float) -> np.ndarray:
+    """The frozen container (Negi & Ramachandran 2021): the lattice points within
+    ``radius`` of the wall particles ``wall`` that hold no particle, i.e. those
+    beyond the shell's outer surface (and behind the buffers). Without them the
+    shell's outer face, R = 3h from the wall, is a free surface inside the kernel
+    support of the wall particles beyond the first layer: their kernel-sum deficit
+    (measured on the pipe: -0.2 % at 1 dx, -0.5 % at 1.5 dx, -6 % at 2 dx) pulls the
+    packed layers outwards. Packing only: they are not written out."""
+    if not len(wall):
+        return np.empty((0, 3))
+    n = int(math.ceil(radius / lat.dx))
+    taken = np.zeros(tuple(lat.shape + 2 * n), bool)
+    taken[tuple(lat.index(wall, n).T)] = True
+    from scipy.ndimage import binary_dilation
+    g = np.arange(-n, n + 1)
+    ball = (g[:, None, None] ** 2 + g[None, :, None] ** 2 + g[None, None, :] ** 2) * lat.dx**2 <= radius**2
+    near = binary_dilation(taken, ball)
+    near[tuple((lat.keys - lat.lo + n).T)] = False
+    return lat.origin + (np.argwhere(near) + lat.lo - n) * lat.dx
+
+
 def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
     """Quality figures (module docstring) at positions ``x``; ``nl`` is a neighbour
     list of ``x`` with radius >= the kernel support."""
     dx, h, R = prob.dx, prob.h, prob.R
-    radius = prob.kernel.support * h
     d = prob.d0.copy()                      # frozen particles have not moved
     dm = prob.faces.closest(np.arange(len(mov)), x[mov], prob.near)[0]
     # movers farther than 2 dx from the wall: the lattice distance (they moved < dx)
     d[mov] = np.where(dm < prob.near, dm, d[mov])
-    # evaluate only where the support is complete: away from the support's outer edge
-    full = (d < prob.reach - radius - dx) & ~prob.near_perm
+    # evaluate where a mover can have changed the kernel sum (the support is complete there)
+    full = prob.affected & ~prob.near_perm
     idx = np.flatnonzero(full & (prob.fluid_mask | (prob.wall_mask & (d < dx))))
     gam = np.empty(len(idx))
     grad = np.empty((len(idx), 3))
@@ -400,7 +463,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     prob = _Problem(ps, fluid, dx, h, R, band, kern)
     sums = _sums_for(kern.name)
     gamma0 = lattice_kernel_sum(kern, h, dx)
-    x0 = ps.x[prob.sup].copy()
+    x0 = prob.x0.copy()
     x = x0.copy()
     mov = np.flatnonzero(prob.movable)
     if perturb > 0:
@@ -451,7 +514,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         nl = prob.neighbours(x, radius)
     after = _metrics(prob, x, nl, gamma0, fluid.triangles, shell_tri, mov)
     out = ps.take(np.arange(ps.n))
-    out.x[prob.sup] = x
+    out.x[prob.sup] = x[:len(prob.sup)]
     _retag_walls(prob, out, x, mov)
     rep = PackReport(before, after, len(mov), len(prob.sup), it, converged,
                      f"RMS displacement per iteration < {tol:g} dx (max_iter {max_iter})", hist,
