@@ -21,14 +21,15 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   support h + skin, rebuilt once a particle has moved skin/2) are used.
 * **Who moves.** Fluid closer than ``band`` (default R) to a wall face and wall
   particles closer than R - dx; everything else is frozen (Negi's frozen
-  container; here the interior fluid lattice, the outermost wall layer and every
+  container; here the interior fluid lattice, the outermost wall layer, every
   particle within R + 2 dx of a permeable patch, whose markers and buffers stay on
-  the lattice they were built on). Frozen particles complete every moving
-  particle's kernel support, so no free surface drives the packing.
+  the lattice they were built on, and the empty lattice points beyond the shell,
+  added for the packing only). Frozen particles complete every moving particle's
+  kernel support, so no free surface drives the packing.
 * **Surface layer (Negi & Ramachandran 2021, boundary particles).** The lattice
   points closer than dx to a wall face, on either side (a slab of thickness dx holds
   one layer's worth of lattice points per area, dx^-2), are projected onto the
-  surface offset by dx/2 on their own side and afterwards only slide along it;
+  surface offset by dx/2 on their own side and slide along it (pinned phase);
   the other moving particles are kept at >= dx/2 from the surface (SPHinXsys
   surface bounding). Where the volume is thinner than dx (nozzle walls of 0.1 mm
   at dx = 0.2 mm) the offset is limited to the medial surface: along the ray from
@@ -42,14 +43,23 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   wall particle (start < R - dx from the surface) stays inside the shell (outer
   surface >= R away). The exact inside tests at the end count what left its
   volume anyway (``escaped``).
-* **Convergence.** Stop when the RMS displacement of the moving particles in one
-  iteration, after projection, is below ``tol`` dx (a few particles in corners
-  keep sliding along the surface, so the maximum is logged but not the criterion),
-  or after ``max_iter`` iterations.
+* **Two phases.** Pinned: the layer is held on its offset surface while it slides
+  into an even spread, until the RMS displacement of the moving particles in one
+  iteration, after projection, is below ``tol`` dx (a few particles in corners keep
+  sliding along the surface, so the maximum is logged but not the criterion) or
+  max_iter / 2. Released: each layer particle is then only pulled the fraction
+  ``pull`` of the way back to its offset per iteration (a spring) and pushed fully
+  out where nearer than it, so the layers settle where their kernel sums are even;
+  converged when the RMS displacement is below ``tol_released`` dx. Measured on the
+  tiny nozzle (dx = 0.1 mm, 28k movers, 400 iterations at most): pinned only, the
+  near-wall fluid kept a kernel-sum spread of 2.3e-2 (max) and the interior ring
+  1.0e-2; released with pull 0.1, 7.6e-3 and 6.1e-3, at a surface distance of
+  0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3 and 0.05 dx).
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
-and mean) in the fluid interior (the frozen lattice within 3h beyond the band,
-the only interior the packing can disturb), in the fluid within R of the wall and
+and mean) in the fluid interior (the frozen fluid within 3h + dx of a mover's
+lattice point: the only interior the packing can disturb), in the fluid within R
+of the wall and
 in the first wall layer;
 zero-order residual h |sum_j V_j grad W_ij|; distance of the first wall and fluid
 layers to the CAD surface relative to dx/2 (``surface_dist_minus_half_dx_rms``,
@@ -248,6 +258,7 @@ class _Problem:
         self.side = np.where(fl, -1.0, 1.0)      # along the face normal (out of the fluid)
         self.movable = np.concatenate([movable[self.sup], np.zeros(len(box), bool)])
         self.layer = self.movable & (ds < dx)
+        self.pull = 1.0
         self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
         self.projected, self.ray = np.empty(0, np.int64), np.empty((0, 3))   # last projection
@@ -313,6 +324,12 @@ class _Problem:
         q = cf + s[:, None] * u
         if medial.any():
             q[m], s[m], medial[m] = self._wedge(f[m], cf[m], u[m], lo, hi)
+        if self.pull < 1.0:
+            # released layer: pulled the fraction ``pull`` of the way back to its offset
+            # (a spring; pinned is pull = 1), pushed all the way where nearer than it
+            soft = ~medial & (df > s) & self.layer[mov[f]]
+            s[soft] = df[soft] + self.pull * (s[soft] - df[soft])
+            q[soft] = cf[soft] + s[soft, None] * u[soft]
         self.thin[mov[f]] = medial
         self.ray = u
         x[mov[f]] = q
@@ -450,8 +467,8 @@ def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
 
 
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
-         kernel: str = "quintic", band: float | None = None, alpha: float = 0.2, momentum: float = 0.7,
-         max_iter: int = 300, tol: float = 1e-3, skin: float | None = None, perturb: float = 0.0,
+         kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.85,
+         max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, skin: float | None = None, perturb: float = 0.0,
          seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
@@ -483,7 +500,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     grad = np.empty((len(mov), 3))
     hist = []
     converged = False
-    it = 0
+    it, phase, released_at = 0, "pinned", None
     for it in range(1, max_iter + 1):
         if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
             nl, x_ref = prob.neighbours(x, radius), x.copy()
@@ -502,12 +519,16 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         u[f] -= np.einsum("ij,ij->i", u[f], n)[:, None] * n
         step = np.linalg.norm(x[mov] - old, axis=1) / dx if len(mov) else np.zeros(1)
         move = float(np.sqrt((step**2).mean()))
-        hist.append({"it": it, "rms_step_dx": move, "max_step_dx": float(step.max()),
+        hist.append({"it": it, "phase": phase, "rms_step_dx": move, "max_step_dx": float(step.max()),
                      "residual_rms": float(h * np.sqrt((grad**2).sum(1).mean()))})
         if log and (it % 25 == 0 or it == 1):
-            log(f"pack it {it}: step rms {move:.2e} dx, max {step.max():.2e} dx, "
+            log(f"pack it {it} ({phase}): step rms {move:.2e} dx, max {step.max():.2e} dx, "
                 f"residual {hist[-1]['residual_rms']:.3e}")
-        if move < tol:
+        if phase == "pinned" and (move < tol or it >= max_iter // 2):
+            # the staircase is gone: release the layer (see the module docstring)
+            phase, released_at = "released", it
+            prob.pull = pull
+        elif phase == "released" and move < tol_released:
             converged = True
             break
     if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
@@ -517,8 +538,9 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     out.x[prob.sup] = x[:len(prob.sup)]
     _retag_walls(prob, out, x, mov)
     rep = PackReport(before, after, len(mov), len(prob.sup), it, converged,
-                     f"RMS displacement per iteration < {tol:g} dx (max_iter {max_iter})", hist,
-                     time.perf_counter() - t0)
+                     f"pinned layer until the RMS displacement per iteration < {tol:g} dx (or max_iter / 2; "
+                     f"released at {released_at}), then free until < {tol_released:g} dx (max_iter {max_iter})",
+                     hist, time.perf_counter() - t0)
     return out, rep
 
 

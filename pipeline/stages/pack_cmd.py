@@ -9,7 +9,10 @@ def add_arguments(p):
     p.add_argument("--out", required=True, help="packed particle file (.h5); report beside it (.json)")
     p.add_argument("--max-iter", type=int, default=None,
                    help="most iterations (default: the scene's geometry.pack_iterations, else 300)")
-    p.add_argument("--tol", type=float, default=1e-3, help="stop when the RMS displacement per iteration < tol dx")
+    p.add_argument("--tol", type=float, default=1e-3,
+                   help="release the pinned surface layer when the RMS displacement per iteration < tol dx")
+    p.add_argument("--tol-released", type=float, default=5e-4,
+                   help="then stop when the RMS displacement per iteration < this (dx)")
     p.add_argument("--seed", type=int, default=0)
 
 
@@ -20,7 +23,7 @@ def run(args) -> int:
     max_iter = args.max_iter if args.max_iter is not None else \
         (scene.geometry.pack_iterations if scene.geometry is not None else 300)
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
-                     max_iter=max_iter, tol=args.tol, seed=args.seed)
+                     max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

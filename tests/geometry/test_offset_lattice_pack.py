@@ -103,27 +103,30 @@ def _pack(pipe, shell, lattice, **kw):
 
 @pytest.fixture(scope="module")
 def packed(pipe, shell, lattice):
-    return _pack(pipe, shell, lattice, max_iter=300)
+    return _pack(pipe, shell, lattice, max_iter=600)
 
 
 def test_packing_removes_surface_alias_no_escape(packed):
     out, rep = packed
     b, a = rep.before, rep.after
     assert b["escaped"] == a["escaped"] == {"fluid": 0, "wall": 0}
-    assert rep.converged and rep.iterations < 300
+    assert rep.converged and rep.iterations < 600
+    assert [e["phase"] for e in rep.residual_history].count("pinned") < rep.iterations
     for layer in ("first_wall_layer", "first_fluid_layer"):
         # the lattice staircase: first layers spread over (0, dx) from the CAD wall
         assert b[layer]["surface_dist_minus_half_dx_rms"] > 0.2
-        # packed: on the surface offset by dx/2 (target: RMS < 0.05 dx, validation-data 3.5)
+        # packed: near the surface offset by dx/2 (target: RMS < 0.05 dx, validation-data
+        # 3.5; measured 0.043 wall, 2e-9 fluid: the released layer's spring holds it there)
         assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.05
         assert a[layer]["surface_dist_min"] >= 0.5 - 1e-6
     # the lattice (fluid + wall lattices are one lattice) has the exact kernel sum; the
-    # packed layers cost a few 1e-2 at h = dx (measured max 1.7e-2 in the frozen ring
-    # beyond the band, 1.9e-2 near-wall fluid, 2.5e-2 wall layer)
+    # packed layers cost about 1e-2 at h = dx on this 10-dx pipe (measured max 9.3e-3 in
+    # the frozen ring, 1.04e-2 near-wall fluid, 3.7e-3 wall layer; target 1e-2 near the
+    # wall); the pinned layer alone (phase 1 only) left 1.2e-2 / 1.7e-2 / 1.1e-2
     assert b["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-9
-    assert a["interior"]["kernel_sum_dev_max"] < 2.5e-2
-    assert a["near_wall_fluid"]["kernel_sum_dev_max"] < 3e-2
-    assert a["first_wall_layer"]["kernel_sum_dev_max"] < 4e-2
+    assert a["interior"]["kernel_sum_dev_max"] < 1.2e-2
+    assert a["near_wall_fluid"]["kernel_sum_dev_max"] < 1.3e-2
+    assert a["first_wall_layer"]["kernel_sum_dev_max"] < 1e-2
     assert a["near_wall_fluid"]["residual_rms"] < 1e-2
 
 
