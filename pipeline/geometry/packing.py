@@ -245,13 +245,17 @@ class _Problem:
         # kernel sum a mover can change (the metrics' "interior")
         dmov = lat.distance_to(ps.x[movable], ps.x[on])
         keep = dmov <= 2 * radius + 2 * dx
-        self.sup = on[keep]
+        # movers first, then the frozen particles whose kernel sum they can change: only
+        # those rows get neighbour lists (the iterations need the movers' alone)
+        rank = np.where(movable[on], 0, np.where(dmov <= radius + dx, 1, 2))[keep]
+        self.sup = on[keep][np.argsort(rank, kind="stable")]
+        self.n_rows_metrics = int((rank < 2).sum())
         box = _container(lat, ps.x[self.sup[wl_all[self.sup]]], radius)
         self.x0 = np.concatenate([ps.x[self.sup], box])
         k = np.concatenate([ps.kind[self.sup], np.full(len(box), -1, ps.kind.dtype)])
         ds = np.concatenate([d[self.sup], np.full(len(box), np.inf)])
         self.d0 = ds
-        self.affected = np.concatenate([dmov[keep] <= radius + dx, np.zeros(len(box), bool)])
+        self.affected = np.arange(len(ds)) < self.n_rows_metrics
         fl, wl = k == Kind.FLUID, k == Kind.WALL
         self.fluid_mask, self.wall_mask = fl, wl
         self.near_perm = np.concatenate([near_perm[self.sup], np.zeros(len(box), bool)])
@@ -267,9 +271,11 @@ class _Problem:
         mov = np.flatnonzero(self.movable)
         self.faces = _NearFaces(self.walls.triangles, self.x0[mov], (DISP_CAP + 2.25) * dx, dx)
 
-    def neighbours(self, x, radius):
+    def neighbours(self, x, radius, n_rows):
+        """Neighbour list of the first ``n_rows`` support particles (the others are
+        neighbours only: at the paper's dx rows for all of the support took 61 GiB)."""
         box = Box.make(x.min(0) - 1e-9, x.max(0) + 1e-9, [False] * 3)
-        return build_neighbour_list(x, box, radius, estimate_capacity(3, radius, self.dx))
+        return build_neighbour_list(x, box, radius, estimate_capacity(3, radius, self.dx), n_rows=n_rows)
 
     def bound(self, x, mov, x0):
         """Surface bounding of the moving particles ``mov`` (indices into the support):
@@ -483,6 +489,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     x0 = prob.x0.copy()
     x = x0.copy()
     mov = np.flatnonzero(prob.movable)
+    assert np.array_equal(mov, np.arange(len(mov)))       # movers first (the neighbour rows)
     if perturb > 0:
         # optional seeded jitter of the moving particles (tests), at most half the
         # distance to the wall so that it cannot carry a particle out of its volume
@@ -492,8 +499,9 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         x[mov] += jit * np.minimum(1.0, lim)[:, None]
     radius = kern.support * h + skin
     norm = kern.norm(3, h)
-    nl, x_ref = prob.neighbours(x, radius), x.copy()
-    before = _metrics(prob, x, nl, gamma0, fluid.triangles, shell_tri, mov)
+    before = _metrics(prob, x, prob.neighbours(x, radius, prob.n_rows_metrics), gamma0, fluid.triangles,
+                      shell_tri, mov)
+    nl, x_ref = prob.neighbours(x, radius, len(mov)), x.copy()
     d = prob.bound(x, mov, x0)
     u = np.zeros((len(mov), 3))
     gam = np.empty(len(mov))
@@ -503,7 +511,8 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     it, phase, released_at = 0, "pinned", None
     for it in range(1, max_iter + 1):
         if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
-            nl, x_ref = prob.neighbours(x, radius), x.copy()
+            nl = None        # the old list's memory goes before the new one's
+            nl, x_ref = prob.neighbours(x, radius, len(mov)), x.copy()
         sums(x, mov, nl.nbr, nl.count, h, norm, dx**3, gam, grad)
         u = momentum * u - alpha * h * h * grad
         # step cap: STEP_CAP dx and half the distance to the wall (no face can be crossed)
@@ -531,9 +540,9 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         elif phase == "released" and move < tol_released:
             converged = True
             break
-    if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
-        nl = prob.neighbours(x, radius)
-    after = _metrics(prob, x, nl, gamma0, fluid.triangles, shell_tri, mov)
+    nl = None
+    after = _metrics(prob, x, prob.neighbours(x, radius, prob.n_rows_metrics), gamma0, fluid.triangles,
+                     shell_tri, mov)
     out = ps.take(np.arange(ps.n))
     out.x[prob.sup] = x[:len(prob.sup)]
     _retag_walls(prob, out, x, mov)

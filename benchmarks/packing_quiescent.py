@@ -1,0 +1,90 @@
+"""Quiescent restart of a packed start against its lattice (validation-data.md 3.5,
+last target: the spurious velocity after 100 steps of a quiescent WCSPH run should
+stay below 1e-3 c). Writes JSON.
+
+    python benchmarks/packing_quiescent.py config/tiny_nozzle.yaml \
+        --lattice results/tiny_nozzle/lattice/particles.h5 \
+        --packed results/tiny_nozzle/pack/packed.h5 --steps 100 --out quiescent.json
+
+The scene is run as it is, except that every inlet's velocity is ~0 and surface
+tension is off (the liquid sheet's initial shape is not a capillary equilibrium), so
+any motion comes from the start's density (kernel-sum) noise and the wall aliasing.
+Reported per phase: max and RMS |u| of the fluid after ``steps`` steps, over that
+phase's speed of sound.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+
+#: inlet bulk velocity of the quiescent run: the scene refuses a zero flow rate; 3e-9 c
+U_REST = 1e-6
+
+
+def quiescent_overrides(scene_path: Path, particles: Path) -> dict:
+    raw = yaml.safe_load(Path(scene_path).read_text())
+    bounds = copy.deepcopy(raw.get("boundaries", []))
+    for b in bounds:
+        if b.get("type") == "inlet":
+            b["velocity"]["U"] = U_REST
+            b["velocity"].pop("swirl", None)
+    return {"boundaries": bounds, "physics": {"surface_tension": False},
+            "initial": {"fill": "file", "path": str(Path(particles).resolve())}}
+
+
+def one(scene_path: Path, particles: Path, steps: int) -> dict:
+    from pipeline.scene import load_scene
+    from pipeline.solve import solve
+    from solver.io import read_snapshot
+    from solver.particles import Kind
+    over = quiescent_overrides(scene_path, particles)
+    scene = load_scene(scene_path, over)
+    with tempfile.TemporaryDirectory() as d:
+        t = time.perf_counter()
+        stats = solve(scene_path, Path(d) / "run", overrides=over, progress=False, max_steps=steps)
+        wall = time.perf_counter() - t
+        last = sorted((Path(d) / "run" / "checkpoints").glob("*.h5"))[-1]
+        ps, attrs = read_snapshot(last)
+    out = {"particles": str(particles), "steps": int(stats.n_steps), "t": float(attrs.get("time", np.nan)),
+           "wall_s": wall, "phases": {}}
+    fluid = ps.kind == Kind.FLUID
+    for k, ph in enumerate(scene.phases):
+        sel = fluid & (ps.phase == k)
+        if not sel.any():
+            continue
+        u = np.linalg.norm(ps.v[sel], axis=1)
+        c = ph.c if ph.c is not None else None
+        out["phases"][ph.name] = {"n": int(sel.sum()), "c": c, "u_max": float(u.max()),
+                                  "u_rms": float(np.sqrt((u**2).mean())),
+                                  "u_max_over_c": float(u.max() / c) if c else None,
+                                  "u_rms_over_c": float(np.sqrt((u**2).mean()) / c) if c else None}
+    return out
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("scene")
+    p.add_argument("--lattice", required=True)
+    p.add_argument("--packed", required=True)
+    p.add_argument("--steps", type=int, default=100)
+    p.add_argument("--out", default="packing_quiescent.json")
+    a = p.parse_args()
+    res = {"scene": a.scene, "target": "u_max < 1e-3 c after 100 steps (validation-data.md 3.5)",
+           "lattice": one(Path(a.scene), Path(a.lattice), a.steps),
+           "packed": one(Path(a.scene), Path(a.packed), a.steps)}
+    from solver.io import write_json_atomic
+    write_json_atomic(a.out, res)
+    for k in ("lattice", "packed"):
+        print(k, {n: (round(v["u_max_over_c"], 6), round(v["u_rms_over_c"], 6)) for n, v in res[k]["phases"].items()})
+
+
+if __name__ == "__main__":
+    main()
