@@ -16,13 +16,11 @@ phase's speed of sound.
 from __future__ import annotations
 
 import argparse
-import copy
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 
 #: inlet bulk velocity of the quiescent run: the scene refuses a zero flow rate; 3e-9 c
@@ -30,12 +28,11 @@ U_REST = 1e-6
 
 
 def quiescent_overrides(scene_path: Path, particles: Path) -> dict:
-    raw = yaml.safe_load(Path(scene_path).read_text())
-    bounds = copy.deepcopy(raw.get("boundaries", []))
+    from pipeline.scene import load_scene
+    bounds = [b.model_dump(exclude_none=True) for b in load_scene(scene_path).boundaries]
     for b in bounds:
-        if b.get("type") == "inlet":
-            b["velocity"]["U"] = U_REST
-            b["velocity"].pop("swirl", None)
+        if b["type"] == "inlet":
+            b["velocity"].update(U=U_REST, swirl=0.0)
     return {"boundaries": bounds, "physics": {"surface_tension": False},
             "initial": {"fill": "file", "path": str(Path(particles).resolve())}}
 
@@ -61,7 +58,7 @@ def one(scene_path: Path, particles: Path, steps: int) -> dict:
         if not sel.any():
             continue
         u = np.linalg.norm(ps.v[sel], axis=1)
-        c = ph.c if ph.c is not None else None
+        c = ph.c
         out["phases"][ph.name] = {"n": int(sel.sum()), "c": c, "u_max": float(u.max()),
                                   "u_rms": float(np.sqrt((u**2).mean())),
                                   "u_max_over_c": float(u.max() / c) if c else None,

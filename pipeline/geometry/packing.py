@@ -51,10 +51,11 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   ``pull`` of the way back to its offset per iteration (a spring) and pushed fully
   out where nearer than it, so the layers settle where their kernel sums are even;
   converged when the RMS displacement is below ``tol_released`` dx. Measured on the
-  tiny nozzle (dx = 0.1 mm, 28k movers, 400 iterations at most): pinned only, the
-  near-wall fluid kept a kernel-sum spread of 2.3e-2 (max) and the interior ring
-  1.0e-2; released with pull 0.1, 7.6e-3 and 6.1e-3, at a surface distance of
-  0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3 and 0.05 dx).
+  tiny nozzle (dx = 0.1 mm, 28k movers, 400 iterations at most): pinned only (the
+  earlier step alpha 0.2, momentum 0.7), the near-wall fluid kept a kernel-sum spread
+  of 2.0e-2 (max) and the interior ring 8.1e-3; released with pull 0.1, 7.6e-3 and
+  6.1e-3, at a surface distance of 0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3
+  and 0.05 dx).
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
 and mean) in the fluid interior (the frozen fluid within 3h + dx of a mover's
@@ -474,8 +475,8 @@ def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
 
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.85,
-         max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, skin: float | None = None, perturb: float = 0.0,
-         seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
+         max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1,
+         skin: float | None = None, perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
     again) and the report. Deterministic for a given ``seed``."""
@@ -548,7 +549,8 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     _retag_walls(prob, out, x, mov)
     rep = PackReport(before, after, len(mov), len(prob.sup), it, converged,
                      f"pinned layer until the RMS displacement per iteration < {tol:g} dx (or max_iter / 2; "
-                     f"released at {released_at}), then free until < {tol_released:g} dx (max_iter {max_iter})",
+                     f"released at {released_at}), then on a spring (pull {pull:g}) until < {tol_released:g} dx "
+                     f"(max_iter {max_iter})",
                      hist, time.perf_counter() - t0)
     return out, rep
 
