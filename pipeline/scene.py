@@ -294,7 +294,9 @@ class Post(Strict):
 class Scene(Strict):
     name: str = Field(description="scene name (used for output names)")
     dim: Literal[2, 3] = Field(description="spatial dimension")
-    kernel: Literal["quintic"] = Field("quintic", description="smoothing kernel (eq 2)")
+    kernel: Literal["quintic", "wendland_c2"] = Field(
+        "quintic", description="smoothing kernel: the paper's quintic spline (eq 2, support 3h) or "
+        "Wendland C2 (support 2h, free of the pairing instability)")
     dx: Length = Field(gt=0, description="initial particle spacing [m]")
     h_over_dx: float = Field(1.0, ge=0.5, le=3.0, description="smoothing length h / dx (paper: 1.0)")
     domain: Domain

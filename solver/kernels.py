@@ -1,8 +1,9 @@
 """SPH smoothing kernels: W(r, h) and dW/dr, selected by name.
 
-Only the quintic spline of the paper is provided for now; a kernel is a pair of
-``@njit`` functions plus its support radius in units of h, so others (Wendland)
-can be added beside it without touching the physics terms.
+The quintic spline of the paper (eq 2) and the Wendland C2 function (Wendland 1995),
+which is free of the pairing instability (Dehnen & Aly 2012, MNRAS 425:1068: its
+Fourier transform is positive, a B-spline's is not). A kernel is a pair of ``@njit``
+functions plus its support radius in units of h, so the physics terms do not change.
 """
 
 from __future__ import annotations
@@ -72,8 +73,40 @@ def quintic_w_dw(r, h, norm):
     return norm * w, norm * d / h
 
 
+#: Wendland C2 normalisation sigma_d / h^d (support 2h; Dehnen & Aly 2012 Table 1 with
+#: H = 2h): 2D 7/(4 pi), 3D 21/(16 pi). Its 1D form is another polynomial: not provided.
+WENDLAND_C2_NORM = {2: 7.0 / (4.0 * math.pi), 3: 21.0 / (16.0 * math.pi)}
+
+
+@nb.njit(cache=True, inline="always")
+def wendland_c2_w(r, h, norm):
+    """Wendland C2, W = norm (1 - q/2)^4 (2 q + 1), q = r / h <= 2 (Wendland 1995)."""
+    q = r / h
+    t = max(1.0 - 0.5 * q, 0.0)
+    t2 = t * t
+    return norm * t2 * t2 * (2.0 * q + 1.0)
+
+
+@nb.njit(cache=True, inline="always")
+def wendland_c2_dw(r, h, norm):
+    """dW/dr of the Wendland C2 function, norm (-5 q (1 - q/2)^3) / h, <= 0."""
+    q = r / h
+    t = max(1.0 - 0.5 * q, 0.0)
+    return norm * (-5.0 * q * t * t * t) / h
+
+
+@nb.njit(cache=True, inline="always")
+def wendland_c2_w_dw(r, h, norm):
+    """(W, dW/dr) of the Wendland C2 function from one (1 - q/2)^3."""
+    q = r / h
+    t = max(1.0 - 0.5 * q, 0.0)
+    t3 = t * t * t
+    return norm * t3 * t * (2.0 * q + 1.0), norm * (-5.0 * q * t3) / h
+
+
 #: kernel numbers for :func:`kernel_w` / :func:`kernel_dw`
 QUINTIC = 0
+WENDLAND_C2 = 1
 
 
 @nb.njit(cache=True, inline="always")
@@ -86,6 +119,8 @@ def kernel_w(kid, r, h, norm):
     uuid per process, so every process compiled every pass again (about 7 s)."""
     if kid == QUINTIC:
         return quintic_w(r, h, norm)
+    if kid == WENDLAND_C2:
+        return wendland_c2_w(r, h, norm)
     return math.nan
 
 
@@ -94,6 +129,8 @@ def kernel_dw(kid, r, h, norm):
     """dW/dr of kernel number ``kid`` (see :func:`kernel_w`)."""
     if kid == QUINTIC:
         return quintic_dw(r, h, norm)
+    if kid == WENDLAND_C2:
+        return wendland_c2_dw(r, h, norm)
     return math.nan
 
 
@@ -102,6 +139,8 @@ def kernel_w_dw(kid, r, h, norm):
     """(W, dW/dr) of kernel number ``kid`` in one evaluation (see :func:`kernel_w`)."""
     if kid == QUINTIC:
         return quintic_w_dw(r, h, norm)
+    if kid == WENDLAND_C2:
+        return wendland_c2_w_dw(r, h, norm)
     return math.nan, math.nan
 
 
@@ -116,10 +155,14 @@ class Kernel:
 
     def norm(self, dim: int, h: float) -> float:
         """sigma_d / h^d, the factor passed to ``w`` and ``dw``."""
+        if dim not in self.norms:
+            raise ValueError(f"kernel {self.name!r} has no {dim}D form; use one of dim {sorted(self.norms)}")
         return self.norms[dim] / h**dim
 
 
-KERNELS = {"quintic": Kernel("quintic", QUINTIC, 3.0, quintic_w, quintic_dw, QUINTIC_NORM)}
+KERNELS = {"quintic": Kernel("quintic", QUINTIC, 3.0, quintic_w, quintic_dw, QUINTIC_NORM),
+           "wendland_c2": Kernel("wendland_c2", WENDLAND_C2, 2.0, wendland_c2_w, wendland_c2_dw,
+                                 WENDLAND_C2_NORM)}
 
 
 def get_kernel(name: str) -> Kernel:

@@ -11,7 +11,8 @@ grid-scale mode k = pi / dx), computed from the quintic kernel:
 
 so C2 < 0.097 with eq 5b and < 0.26 with Morris's form (eta^2 = 0.01 h^2 included;
 tests/solver/test_physics.py measures both): the paper's C2 = 0.25 is only
-safe with Morris's term. Where viscosity sets dt (low-Re cases) a scene with eq 5b
+safe with Morris's term. The Wendland C2 kernel (h = 1.6 dx) has 17.3 and 6.2 nu / h^2:
+C2 < 0.058 and < 0.16. Where viscosity sets dt (low-Re cases) a scene with eq 5b
 sets C2 <= 0.09 (e.g. config/validation/square-droplet.yaml).
 """
 

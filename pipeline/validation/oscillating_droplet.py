@@ -48,7 +48,7 @@ import math
 import numpy as np
 from scipy.special import ive, kve
 
-from .multiphase import phase_sums, scaled_tolerance, snapshots
+from .multiphase import pairing, phase_sums, scaled_tolerance, snapshots
 from .plotting import series_plot
 
 DEFAULT_RESOLUTION = 120
@@ -158,11 +158,12 @@ def history(rundir, scene):
     idrop = [p.name for p in scene.phases].index("drop")
     rows = []
     for t, ps in snapshots(rundir, fields=("phase", "kind", "m", "rho", "vol", "v")):
+        last = ps
         d = (ps.phase == idrop) & (ps.kind == 0)
         rel = ps.x[d] - ps.x[d].mean(0)
         rows.append((t, 0.5 * float(ps.x[d, 0].max() - ps.x[d, 0].min()) + 0.5 * scene.dx,
                      phase_sums(ps, idrop)[1], float((rel[:, 0] ** 2 - rel[:, 1] ** 2).mean())))
-    return rows
+    return rows, last
 
 
 def _period(t, a):
@@ -209,7 +210,7 @@ def _peak(t, a, i):
 
 
 def evaluate(rundir, scene) -> dict:
-    rows = history(rundir, scene)
+    rows, last = history(rundir, scene)
     t = np.array([r[0] for r in rows])
     a = np.array([r[1] for r in rows])
     q = np.array([r[3] for r in rows])
@@ -233,7 +234,8 @@ def evaluate(rundir, scene) -> dict:
                "amplitude_ratio_successive_maxima": decay,
                "amplitude_ratio_error": abs(decay / decay_ref - 1.0) if decay is not None else None,
                "first_amplitude": amp[0] if amp else None,
-               "area_error": abs(rows[-1][2] / rows[0][2] - 1.0)}
+               "area_error": abs(rows[-1][2] / rows[0][2] - 1.0),
+               "pairing_at_end": pairing(last, scene)}
     return {"metrics": metrics,
             "reference": {"source": "linear viscous normal mode, 2D n = 2 (viscous_mode: Miller & "
                           "Scriven 1968, Prosperetti 1980 in 2D; Lamb's formula as nu -> 0); "
@@ -249,7 +251,7 @@ def evaluate(rundir, scene) -> dict:
 
 
 def plot(rundir, scene, result, path) -> None:
-    rows = history(rundir, scene)
+    rows = history(rundir, scene)[0]
     t = [r[0] for r in rows]
     ref = result["reference"]
     series_plot(path, f"{result['case']} N={result['resolution']}: T = {result['metrics']['period']:.4f} "

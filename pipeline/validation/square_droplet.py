@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from .multiphase import phase_sums, scaled_tolerance, snapshots
+from .multiphase import pairing, phase_sums, scaled_tolerance, snapshots
 from .plotting import plt, save
 
 DEFAULT_RESOLUTION = 80
@@ -105,7 +105,8 @@ def evaluate(rundir, scene) -> dict:
                "capillary_number_parasitic_drop_mu": umax * mu / sigma,
                "t_over_capillary_time": t / t_sigma,
                "max_velocity_history": umax_hist,
-               "mass_drift": abs(phase_sums(ps, idrop)[0] / phase_sums(ps0, idrop)[0] - 1.0)}
+               "mass_drift": abs(phase_sums(ps, idrop)[0] / phase_sums(ps0, idrop)[0] - 1.0),
+               "pairing_at_end": pairing(ps, scene)}
     passed = (metrics["laplace_error"] <= tol_l and metrics["area_error"] <= TOL["area"]
               and metrics["capillary_number_parasitic"] <= TOL["capillary_number"]
               and t >= 10 * t_sigma)

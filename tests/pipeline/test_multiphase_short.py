@@ -86,3 +86,21 @@ def test_rayleigh_taylor_short_conserves_phases(tmp_path):
     assert m["mass_error_max"] < 1e-12
     assert m["volume_error_max"] < 0.01
     assert m["spike_monotonic"]
+
+
+def test_pairing_metric_sees_a_pair_across_the_periodic_seam():
+    """pairing(): 0 on the lattice; a particle moved to 0.3 dx of its neighbour across
+    the periodic boundary pairs the two (2 of the phase's particles)."""
+    from solver.particles import ParticleSet
+    from pipeline.validation.multiphase import pairing
+    sc = load_scene(scene_path("square-droplet"), {"dx": 0.1})
+    g = (np.arange(10) + 0.5) * 0.1
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    ps = ParticleSet.create(x, 0.01, rho=1.0)
+    ps.phase[:] = 1
+    assert pairing(ps, sc) == {"fraction_by_phase": {"outer": 0.0, "drop": 0.0},
+                               "min_separation_dx": pytest.approx(1.0)}
+    ps.x[0, 0] = 0.98  # the point (0.05, 0.05) moved to 0.03 from (0.95, 0.05), across x = 1
+    p = pairing(ps, sc)
+    assert p["fraction_by_phase"]["drop"] == pytest.approx(2 / 100)
+    assert p["min_separation_dx"] == pytest.approx(0.3)

@@ -3,7 +3,9 @@ import math
 import numpy as np
 import pytest
 
-from solver.kernels import QUINTIC_NORM, get_kernel, quintic_dw, quintic_w, quintic_w_dw
+from solver.kernels import QUINTIC_NORM, get_kernel, kernel_w_dw, quintic_dw, quintic_w
+
+KERNEL_DIMS = [("quintic", 1), ("quintic", 2), ("quintic", 3), ("wendland_c2", 2), ("wendland_c2", 3)]
 
 # validation-data 0.1: dx^d sum W on a perfect lattice (self included), neighbours r < 3h
 LATTICE_SUMS = {(2, 1.0): (1.000063, 24), (2, 1.2): (0.999944, 36), (2, 1.5): (1.000155, 68),
@@ -26,39 +28,50 @@ def test_lattice_kernel_sum_matches_reference(dim, hdx):
     assert int((r < 3 * hdx).sum()) - 1 == nnb
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
-def test_normalisation_integral_is_one(dim):
-    h = 0.7
-    norm = QUINTIC_NORM[dim] / h**dim
-    r = np.linspace(0, 3 * h, 20001)
-    w = np.array([quintic_w(float(x), h, norm) for x in r])
+@pytest.mark.parametrize("name,dim", KERNEL_DIMS)
+def test_normalisation_integral_is_one(name, dim):
+    k, h = get_kernel(name), 0.7
+    norm = k.norm(dim, h)
+    r = np.linspace(0, k.support * h, 20001)
+    w = np.array([k.w(float(x), h, norm) for x in r])
     shell = {1: 2.0 * np.ones_like(r), 2: 2 * math.pi * r, 3: 4 * math.pi * r**2}[dim]
     assert np.trapezoid(w * shell, r) == pytest.approx(1.0, rel=1e-6)
 
 
-def test_gradient_is_derivative_and_vanishes_at_support():
-    h, norm = 1.3, QUINTIC_NORM[3] / 1.3**3
-    for r in np.linspace(0.05, 3.85, 40):
+@pytest.mark.parametrize("name", ["quintic", "wendland_c2"])
+def test_gradient_is_derivative_and_vanishes_at_support(name):
+    k, h = get_kernel(name), 1.3
+    norm = k.norm(3, h)
+    R = k.support * h
+    for r in np.linspace(0.05, R - 0.05, 40):
         e = 1e-6
-        fd = (quintic_w(r + e, h, norm) - quintic_w(r - e, h, norm)) / (2 * e)
-        assert quintic_dw(r, h, norm) == pytest.approx(fd, rel=1e-5, abs=1e-9)
-        assert quintic_dw(r, h, norm) <= 0.0
-    assert quintic_w(3 * h, h, norm) == 0.0 and quintic_dw(3 * h, h, norm) == 0.0
+        fd = (k.w(r + e, h, norm) - k.w(r - e, h, norm)) / (2 * e)
+        assert k.dw(r, h, norm) == pytest.approx(fd, rel=1e-5, abs=1e-9)
+        assert k.dw(r, h, norm) <= 0.0
+    assert k.w(R, h, norm) == 0.0 and k.dw(R, h, norm) == 0.0
+    assert k.w(R * 1.1, h, norm) == 0.0 and k.dw(R * 1.1, h, norm) == 0.0
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_lattice_gradient_sums(dim):
+def test_wendland_has_no_1d_form():
+    with pytest.raises(ValueError, match="no 1D form"):
+        get_kernel("wendland_c2").norm(1, 1.0)
+
+
+@pytest.mark.parametrize("name,dim,h", [("quintic", 2, 1.0), ("quintic", 3, 1.0),
+                                        ("wendland_c2", 2, 2.0), ("wendland_c2", 3, 2.0)])
+def test_lattice_gradient_sums(name, dim, h):
     """validation-data 0.2 on a unit lattice (V = 1): sum_b grad_a W_ab = 0 and
     sum_b (x_a - x_b) (x) grad_a W_ab = -I, with grad_a W_ab = (x_a - x_b) W'(r) / r."""
+    k = get_kernel(name)
     pts = lattice(dim, 5)
-    h, norm = 1.0, QUINTIC_NORM[dim]
+    norm = k.norm(dim, h)
     g = np.zeros(dim)
     M = np.zeros((dim, dim))
     for d in pts:  # d = x_a - x_b with x_a at the origin
         r = np.linalg.norm(d)
         if r == 0:
             continue
-        gw = quintic_dw(r, h, norm) / r * d
+        gw = k.dw(r, h, norm) / r * d
         g += gw
         M += np.outer(d, gw)
     assert np.abs(g).max() < 1e-12
@@ -70,11 +83,13 @@ def test_unknown_kernel_refused():
         get_kernel("gaussian")
 
 
-def test_fused_w_dw_equals_the_two_functions():
-    """quintic_w_dw (the shifting force pass) is W and dW/dr of the separate functions,
-    in every branch of the spline and beyond the support."""
-    h, norm = 0.9, QUINTIC_NORM[2] / 0.9**2
-    for r in np.linspace(0.0, 3.3 * h, 397):
-        w, dw = quintic_w_dw(float(r), h, norm)
-        assert w == pytest.approx(quintic_w(float(r), h, norm), rel=1e-13, abs=1e-16)
-        assert dw == pytest.approx(quintic_dw(float(r), h, norm), rel=1e-13, abs=1e-16)
+@pytest.mark.parametrize("name", ["quintic", "wendland_c2"])
+def test_fused_w_dw_equals_the_two_functions(name):
+    """kernel_w_dw (the shifting force pass) is W and dW/dr of the separate functions,
+    in every branch of the kernel and beyond the support."""
+    k, h = get_kernel(name), 0.9
+    norm = k.norm(2, h)
+    for r in np.linspace(0.0, 1.1 * k.support * h, 397):
+        w, dw = kernel_w_dw(k.id, float(r), h, norm)
+        assert w == pytest.approx(k.w(float(r), h, norm), rel=1e-13, abs=1e-16)
+        assert dw == pytest.approx(k.dw(float(r), h, norm), rel=1e-13, abs=1e-16)

@@ -147,14 +147,17 @@ def test_gravity_ramp_is_smooth_from_zero_to_one():
     assert vals == pytest.approx([0.0, 0.5, 1.0, 1.0])
 
 
-@pytest.mark.parametrize("model, lam_ref", [("cleary", 10.29), ("morris", 3.78)])
-def test_viscous_grid_mode_eigenvalue_and_c2_bound(model, lam_ref):
+@pytest.mark.parametrize("model, kernel, hdx, lam_ref", [("cleary", "quintic", 1.3, 10.29),
+                                                         ("morris", "quintic", 1.3, 3.78),
+                                                         ("cleary", "wendland_c2", 1.6, 17.32),
+                                                         ("morris", "wendland_c2", 1.6, 6.19)])
+def test_viscous_grid_mode_eigenvalue_and_c2_bound(model, kernel, hdx, lam_ref):
     """The grid-scale mode u_x = (-1)^i decays at lambda = -a_x / u_x; the
     predictor-corrector is stable for lambda dt < 1 (solver.timestep), so eq 9 needs
     C2 < h^2 / (nu lambda): 0.097 with eq 5b, 0.26 with Morris (2D, h = 1.3 dx,
-    eta^2 = 0.01 h^2 included). A
+    eta^2 = 0.01 h^2 included; Wendland C2 at h = 1.6 dx: 0.058 and 0.16). A
     scene with eq 5b whose dt viscosity sets must keep C2 under the bound."""
-    n_side, hdx, nu = 16, 1.3, 1.0
+    n_side, nu = 16, 1.0
     dx = 1.0 / n_side
     g = (np.arange(n_side) + 0.5) * dx
     x = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
@@ -163,7 +166,7 @@ def test_viscous_grid_mode_eigenvalue_and_c2_bound(model, lam_ref):
     cfg = SolverConfig(dim=2, dx=dx, h=hdx * dx, box=Box.make([0, 0], [1, 1], [True, True]),
                        phases=PhaseTable.from_rows([dict(name="f", rho0=1.0, mu=nu, gamma=1.0,
                                                          c=10.0, p_back=0.0, sigma=0.0)]),
-                       t_end=1.0, output_interval=1.0, viscosity_model=model)
+                       t_end=1.0, output_interval=1.0, viscosity_model=model, kernel=kernel)
     ps = ParticleSet.create(x, dx**2, v=v, rho=1.0)
     sch = Scheme(cfg)
     sch.evaluate(ps, ps.v)
@@ -171,7 +174,7 @@ def test_viscous_grid_mode_eigenvalue_and_c2_bound(model, lam_ref):
     sch.evaluate(ps, ps.v)
     lam = -ps.extra["a"][:, 0] / v[:, 0] * cfg.h**2 / nu
     assert np.allclose(lam, lam_ref, rtol=0.01)
-    if model == "cleary":
+    if model == "cleary" and kernel == "quintic":
         from pipeline.scene import load_scene
         from pipeline.validation import scene_path
         assert load_scene(scene_path("square-droplet")).time.C2 < 1.0 / lam_ref
