@@ -2,12 +2,14 @@
 tagging + packing at several dx, extrapolated to the paper's dx = 33.33 um
 (~68 M particles; budget 24 GiB, 30 min on 2 cores). Writes JSON.
 
-    python benchmarks/preprocess_scale.py --dx 2e-4 1e-4 --pack-iter 20 --out bench.json
+    python benchmarks/preprocess_scale.py --dx 1e-4 5e-5 --pack-iter 20 --converge-dx 1e-4 --out bench.json
 
 Each dx runs in its own process (peak RSS per run). Extrapolation from the finest
 run: lattice time ~ N (particles, ~ dx^-3), lattice memory = base + slope x N
-(slope between the two finest runs); packing time ~ N_moving x iterations and its
-extra memory (neighbour list, candidate faces) ~ N_support, both ~ wall area / dx^2;
+(slope between the two finest runs); packing: the time per iteration and of the
+quality evaluations ~ N_support ~ wall area / dx^2, times the iterations of the run
+at --converge-dx (taken to convergence), the set-up (wall distance of every particle,
+EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx^-2;
 peak = lattice memory + packing extra.
 """
 
@@ -58,7 +60,8 @@ def one(dx: float, pack_iter: int, work: Path) -> dict:
         out["pack_iterations"] = rep.iterations
         out["pack_n_moving"] = rep.n_moving
         out["pack_n_support"] = rep.n_support
-        out["pack_s_per_iter"] = out["pack_s"] / rep.iterations
+        out["pack_s_per_iter"] = rep.times_s["iterations"] / rep.iterations
+        out["pack_times_s"] = rep.times_s
         out["pack_converged"] = rep.converged
         out["rss_after_pack_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
         out["pack_extra_GiB"] = max(out["rss_after_pack_GiB"] - out["rss_after_lattice_GiB"], 0.0)
@@ -87,7 +90,10 @@ def extrapolate(runs: list[dict], iters_full: int) -> dict:
         est["memory_lattice_GiB"] = r["rss_after_lattice_GiB"] * s3
     if "pack_s_per_iter" in r:
         est["pack_support"] = r["pack_n_support"] * s2
-        est["pack_s"] = r["pack_s_per_iter"] * s2 * iters_full
+        # iterations and metrics ~ the support (wall area / dx^2); the set-up queries
+        # every particle (wall distance) and the lattice box (EDT): ~ N, dx^-3
+        t = r["pack_times_s"]
+        est["pack_s"] = r["pack_s_per_iter"] * s2 * iters_full + t["metrics"] * s2 + t["setup"] * s3
         est["pack_iterations_assumed"] = iters_full
         est["memory_pack_extra_GiB"] = r["pack_extra_GiB"] * s2
         est["memory_peak_GiB"] = est["memory_lattice_GiB"] + est["memory_pack_extra_GiB"]
@@ -100,7 +106,12 @@ def main():
     p.add_argument("--dx", type=float, nargs="+", default=[2e-4, 1e-4])
     p.add_argument("--pack-iter", type=int, default=20)
     p.add_argument("--full-iter", type=int, default=300,
-                   help="packing iterations assumed at the paper's dx (pack's default max_iter)")
+                   help="packing iterations assumed at the paper's dx (pack's default max_iter), "
+                        "unless --converge-dx measures them")
+    p.add_argument("--converge-dx", type=float, default=None,
+                   help="run this dx to convergence (--converge-iter at most): its iteration count "
+                        "is the one extrapolated")
+    p.add_argument("--converge-iter", type=int, default=400)
     p.add_argument("--out", default="preprocess_scale.json")
     p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)
     a = p.parse_args()
@@ -110,14 +121,21 @@ def main():
         return
     runs = []
     for dx in a.dx:
-        res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(a.pack_iter)],
+        iters = a.converge_iter if dx == a.converge_dx else a.pack_iter
+        res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(iters)],
                              capture_output=True, text=True, check=True)
         runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
         print(f"dx {dx:g}: {runs[-1]['counts']['total']} particles, lattice {runs[-1]['lattice_s']:.1f} s, "
               f"pack {runs[-1].get('pack_s', 0):.1f} s, peak {runs[-1]['peak_rss_GiB']:.2f} GiB", flush=True)
     from solver.io import write_json_atomic
+    full_iter = a.full_iter
+    conv = [r for r in runs if r["dx"] == a.converge_dx and r.get("pack_converged")]
+    if conv:
+        full_iter = conv[0]["pack_iterations"]
     write_json_atomic(a.out, {"runs": runs, "paper_dx": PAPER_DX,
-                              "extrapolated_to_paper_dx": extrapolate(runs, a.full_iter),
+                              "extrapolated_to_paper_dx": extrapolate(runs, full_iter),
+                              "iterations_from": (f"converged run at dx = {a.converge_dx:g}" if conv
+                                                  else "assumed (--full-iter)"),
                               "note": "extrapolated, not measured: the full size was not run"})
 
 

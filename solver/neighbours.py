@@ -165,17 +165,18 @@ class CellGrid:
     length: np.ndarray
 
     @classmethod
-    def fit(cls, x: np.ndarray, box: Box, radius: float, sub: int = 1) -> "CellGrid":
+    def fit(cls, x: np.ndarray, box: Box, radius: float, sub: int = 1, spans: bool = False) -> "CellGrid":
         """Cells of size >= ``radius / sub`` (R the kernel radius): periodic axes tile
         the box exactly, the others span the particles' current extent (particles may
         leave the box: outflow buffers), at most 2 R beyond the box. A particle further
         out (one flung away by a diverging run) is counted in an edge cell: clamping
-        never shortens a distance, so the search stays exact and its memory bounded."""
+        never shortens a distance, so the search stays exact and its memory bounded.
+        ``spans``: the box is known to hold every particle (no extent to measure)."""
         dim = x.shape[1]
         lo = box.lo.copy()
         hi = box.hi.copy()
         free = ~box.periodic
-        if len(x) and free.any():
+        if len(x) and free.any() and not spans:
             lo[free] = np.maximum(np.minimum(lo[free], x[:, free].min(axis=0)), box.lo[free] - 2 * radius)
             hi[free] = np.minimum(np.maximum(hi[free], x[:, free].max(axis=0) + 1e-12 * radius),
                                   box.hi[free] + 2 * radius)
@@ -366,6 +367,94 @@ def _fill_list(xf, xs, order, slot, start, coord, u, cs, ncell, periodic, length
                 else:
                     cnt = _scan(xs, order, s0, s1, xr0, xr1, xr2, dim, r2max, nbr, i, cnt, cap)
         count[i] = cnt
+
+
+@nb.njit(cache=True, inline="always")
+def stencil_runs(ci, ui, cs, ncell, start, r2max, reach, runs):
+    """The slot ranges ``runs[k] = (first, end)`` of the cell-sorted copy that can hold
+    a point within sqrt(r2max) of a point in cell ``ci`` at offset ``ui`` (3D, free
+    axes): :func:`_fill_list`'s stencil, its rows along the last axis pruned by their
+    gap in the other two and trimmed to the reach left, each row one contiguous run.
+    Returns the number of runs."""
+    n = 0
+    for d0 in range(-reach, reach + 1):
+        c0 = ci[0] + d0
+        if c0 < 0 or c0 >= ncell[0]:
+            continue
+        g0 = _gap(d0, ui[0], cs[0])
+        for d1 in range(-reach, reach + 1):
+            c1 = ci[1] + d1
+            if c1 < 0 or c1 >= ncell[1]:
+                continue
+            g1 = _gap(d1, ui[1], cs[1])
+            g2 = g0 * g0 + g1 * g1
+            if g2 >= r2max:
+                continue
+            rem = math.sqrt(r2max - g2)
+            dlo = 0
+            while dlo > -reach and _gap(dlo - 1, ui[2], cs[2]) < rem:
+                dlo -= 1
+            dhi = 0
+            while dhi < reach and _gap(dhi + 1, ui[2], cs[2]) < rem:
+                dhi += 1
+            base = (c0 * ncell[1] + c1) * ncell[2]
+            runs[n, 0] = start[base + max(ci[2] + dlo, 0)]
+            runs[n, 1] = start[base + min(ci[2] + dhi + 1, ncell[2])]
+            n += 1
+    return n
+
+
+@dataclass
+class SortedCells:
+    """The cell list without a neighbour list (3D, free axes): the positions in cell
+    order, one array per axis, so that a run of cells (:func:`stencil_runs`) is a
+    contiguous scan that LLVM vectorises, and each cell's first slot. For passes over
+    a few rows of a large set whose list would not fit in memory: the packing at the
+    paper's dx, where a list of the moving particles alone (radius 3h + dx, capacity
+    482) took 29 GiB. Rebuilt from scratch each time: an O(N) counting sort."""
+
+    grid: CellGrid
+    start: np.ndarray
+    xs: np.ndarray      # (3, N): positions in slot order
+    coord: np.ndarray   # (N, 3): cell of each particle
+    u: np.ndarray       # (N, 3): offset of each particle in its cell
+    radius: float
+
+    #: cells per radius (as the list's SUBCELLS)
+    reach = SUBCELLS
+
+    @classmethod
+    def build(cls, x: np.ndarray, radius: float) -> "SortedCells":
+        lo, hi = _extent(x)
+        box = Box.make(lo - 1e-9 * radius, hi + 1e-9 * radius, [False] * 3)
+        grid = CellGrid.fit(x, box, radius, SUBCELLS, spans=True)
+        cell, coord, _, u = grid.locate(x)
+        order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
+        return cls(grid, start, _gather_by_axis(x, order), coord, u, radius)
+
+
+@nb.njit(cache=True)
+def _extent(x):
+    """Per-axis minimum and maximum of x (N, d) in one pass (numpy's axis-0 reductions
+    of an (N, 3) array took 70 ms each at 1.8 M particles)."""
+    lo = x[0].copy()
+    hi = x[0].copy()
+    for i in range(1, x.shape[0]):
+        for k in range(x.shape[1]):
+            lo[k] = min(lo[k], x[i, k])
+            hi[k] = max(hi[k], x[i, k])
+    return lo, hi
+
+
+@nb.njit(cache=True, parallel=True)
+def _gather_by_axis(x, order):
+    """x[order].T as one contiguous array per axis."""
+    out = np.empty((x.shape[1], order.size))
+    for s in nb.prange(order.size):
+        j = order[s]
+        for k in range(x.shape[1]):
+            out[k, s] = x[j, k]
+    return out
 
 
 @dataclass

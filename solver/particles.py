@@ -78,8 +78,11 @@ class ParticleSet:
                 raise ValueError(f"extra field {name!r} has length {len(arr)}, expected {n}")
         if n and self.next_id <= int(self.id.max()):
             self.next_id = int(self.id.max()) + 1
-        if n and len(np.unique(self.id)) != n:
-            raise ValueError("particle ids are not unique")
+        if n > 1:
+            # a sort, not np.unique: numpy 2's hashed unique took 2.4 s for 2.9 M ids, this 0.2 s
+            ids = np.sort(self.id)
+            if (ids[1:] == ids[:-1]).any():
+                raise ValueError("particle ids are not unique")
 
     @property
     def n(self) -> int:

@@ -17,8 +17,8 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
 
   with mu = 1 - beta dt (``momentum``) and alpha = p_b dt^2 / h^2 (``alpha``); mu = 0
   is the SPHinXsys relaxation step dr = -alpha h^2 grad Gamma. The solver's kernel
-  (``solver.kernels``) and cell-list neighbour list (``solver.neighbours``, radius
-  support h + skin, rebuilt once a particle has moved skin/2) are used.
+  (``solver.kernels``) and cell list (``solver.neighbours.SortedCells``, sorted anew
+  each iteration and walked without a stored neighbour list) are used.
 * **Who moves.** Fluid closer than ``band`` (default R) to a wall face and wall
   particles closer than R - dx; everything else is frozen (Negi's frozen
   container; here the interior fluid lattice, the outermost wall layer, every
@@ -91,7 +91,7 @@ import numba as nb
 import numpy as np
 
 from solver.kernels import get_kernel, kernel_dw, kernel_w
-from solver.neighbours import Box, build_neighbour_list, estimate_capacity
+from solver.neighbours import SortedCells, n_row_chunks, row_chunk, stencil_runs
 from solver.particles import Kind, ParticleSet
 
 from .inside import TriGrid, bin_of, closest, closest_of_items, contains_binned, dist2_to_triangle
@@ -103,36 +103,67 @@ STEP_CAP = 0.05
 DISP_CAP = 0.75
 
 
-@functools.lru_cache(maxsize=None)
-def _sums_for(name: str):
-    """Compiled kernel sum Gamma_i and gradient sum_j V grad_i W_ij of the particles idx."""
-    KID = get_kernel(name).id  # by number: a closure holding a dispatcher is never cached
+#: fast-math of the packing sums: reassociation lets LLVM vectorise the per-row
+#: reductions over a run of cells (each row is summed by one thread in a fixed order,
+#: so the result is still deterministic)
+SUM_FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
 
-    @nb.njit(cache=True, parallel=True)
-    def sums(x, idx, nbr, count, h, norm, vol, gam, grad):
-        for a in nb.prange(idx.size):
-            i = idx[a]
-            g = vol * kernel_w(KID, 0.0, h, norm)
-            gx = 0.0
-            gy = 0.0
-            gz = 0.0
-            for s in range(count[i]):
-                j = nbr[i, s]
-                dx_ = x[i, 0] - x[j, 0]
-                dy_ = x[i, 1] - x[j, 1]
-                dz_ = x[i, 2] - x[j, 2]
-                r = math.sqrt(dx_ * dx_ + dy_ * dy_ + dz_ * dz_)
-                g += vol * kernel_w(KID, r, h, norm)
-                if r > 0.0:
-                    f = vol * kernel_dw(KID, r, h, norm) / r
-                    gx += f * dx_
-                    gy += f * dy_
-                    gz += f * dz_
-            gam[a] = g
-            grad[a, 0] = gx
-            grad[a, 1] = gy
-            grad[a, 2] = gz
+
+@functools.lru_cache(maxsize=None)
+def _sums_for(name: str, with_sum: bool):
+    """Compiled gradient sum_j V grad_i W_ij of the particles ``rows`` (and the kernel
+    sum Gamma_i = sum_j V W_ij, self included, where ``with_sum``: the metrics; the
+    iterations need the gradient alone), walking the cell list (SortedCells): no
+    neighbour list is stored."""
+    KID = get_kernel(name).id  # by number: a closure holding a dispatcher is never cached
+    SUM = with_sum
+
+    @nb.njit(cache=True, parallel=True, fastmath=SUM_FASTMATH)
+    def sums(xs, start, coord, u, cs, ncell, reach, radius, x, rows, h, norm, vol, gam, grad):
+        r2max = radius * radius
+        tiny = 1e-12 * h
+        nrun = (2 * reach + 1) ** 2
+        for c in nb.prange(n_row_chunks(rows.size)):
+            runs = np.empty((nrun, 2), np.int64)
+            a0, a1 = row_chunk(c, rows.size)
+            for a in range(a0, a1):
+                i = rows[a]
+                n = stencil_runs(coord[i], u[i], cs, ncell, start, r2max, reach, runs)
+                xi0, xi1, xi2 = x[i, 0], x[i, 1], x[i, 2]
+                g = 0.0
+                gx = 0.0
+                gy = 0.0
+                gz = 0.0
+                for k in range(n):
+                    for t in range(runs[k, 0], runs[k, 1]):
+                        d0 = xi0 - xs[0, t]
+                        d1 = xi1 - xs[1, t]
+                        d2 = xi2 - xs[2, t]
+                        r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                        # branch-free: the kernel is 0 beyond its support, dW(0) = 0
+                        f = kernel_dw(KID, r, h, norm) / max(r, tiny)
+                        gx += f * d0
+                        gy += f * d1
+                        gz += f * d2
+                        if SUM:
+                            g += kernel_w(KID, r, h, norm)
+                gam[a] = vol * g
+                grad[a, 0] = vol * gx
+                grad[a, 1] = vol * gy
+                grad[a, 2] = vol * gz
     return sums
+
+
+def _gradient_sums(kernel, x, rows, h, dx, with_sum=False):
+    """(Gamma, sum_j V grad W) of the particles ``rows`` among all of ``x``, V = dx^3."""
+    cells = SortedCells.build(x, kernel.support * h)
+    rows = np.ascontiguousarray(rows, np.int64)
+    gam = np.empty(len(rows))
+    grad = np.empty((len(rows), 3))
+    g = cells.grid
+    _sums_for(kernel.name, with_sum)(cells.xs, cells.start, cells.coord, cells.u, g.cell_size, g.ncell,
+                                     cells.reach, cells.radius, x, rows, h, kernel.norm(3, h), dx**3, gam, grad)
+    return gam, grad
 
 
 def lattice_kernel_sum(kernel, h: float, dx: float) -> float:
@@ -212,6 +243,9 @@ class PackReport:
     criterion: str = ""
     residual_history: list = field(default_factory=list)
     wall_s: float = 0.0
+    #: wall time of the set-up (support, container, face lists), of the iterations and
+    #: of the two quality evaluations (s): they scale differently with dx
+    times_s: dict = field(default_factory=dict)
 
 
 class _Problem:
@@ -246,17 +280,17 @@ class _Problem:
         # kernel sum a mover can change (the metrics' "interior")
         dmov = lat.distance_to(ps.x[movable], ps.x[on])
         keep = dmov <= 2 * radius + 2 * dx
-        # movers first, then the frozen particles whose kernel sum they can change: only
-        # those rows get neighbour lists (the iterations need the movers' alone)
+        # movers first, then the frozen particles whose kernel sum they can change (the
+        # rows of the metrics' sums; the iterations sum over the movers' rows alone)
         rank = np.where(movable[on], 0, np.where(dmov <= radius + dx, 1, 2))[keep]
         self.sup = on[keep][np.argsort(rank, kind="stable")]
-        self.n_rows_metrics = int((rank < 2).sum())
+        n_affected = int((rank < 2).sum())
         box = _container(lat, ps.x[self.sup[wl_all[self.sup]]], radius)
         self.x0 = np.concatenate([ps.x[self.sup], box])
         k = np.concatenate([ps.kind[self.sup], np.full(len(box), -1, ps.kind.dtype)])
         ds = np.concatenate([d[self.sup], np.full(len(box), np.inf)])
         self.d0 = ds
-        self.affected = np.arange(len(ds)) < self.n_rows_metrics
+        self.affected = np.arange(len(ds)) < n_affected
         fl, wl = k == Kind.FLUID, k == Kind.WALL
         self.fluid_mask, self.wall_mask = fl, wl
         self.near_perm = np.concatenate([near_perm[self.sup], np.zeros(len(box), bool)])
@@ -271,12 +305,6 @@ class _Problem:
         # lattice point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
         mov = np.flatnonzero(self.movable)
         self.faces = _NearFaces(self.walls.triangles, self.x0[mov], (DISP_CAP + 2.25) * dx, dx)
-
-    def neighbours(self, x, radius, n_rows):
-        """Neighbour list of the first ``n_rows`` support particles (the others are
-        neighbours only: at the paper's dx rows for all of the support took 61 GiB)."""
-        box = Box.make(x.min(0) - 1e-9, x.max(0) + 1e-9, [False] * 3)
-        return build_neighbour_list(x, box, radius, estimate_capacity(3, radius, self.dx), n_rows=n_rows)
 
     def bound(self, x, mov, x0):
         """Surface bounding of the moving particles ``mov`` (indices into the support):
@@ -425,9 +453,8 @@ def _container(lat: _LatticeIndex, wall: np.ndarray, radius: float) -> np.ndarra
     return lat.origin + (np.argwhere(near) + lat.lo - n) * lat.dx
 
 
-def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
-    """Quality figures (module docstring) at positions ``x``; ``nl`` is a neighbour
-    list of ``x`` with radius >= the kernel support."""
+def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
+    """Quality figures (module docstring) at positions ``x``."""
     dx, h, R = prob.dx, prob.h, prob.R
     d = prob.d0.copy()                      # frozen particles have not moved
     dm = prob.faces.closest(np.arange(len(mov)), x[mov], prob.near)[0]
@@ -436,10 +463,7 @@ def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
     # evaluate where a mover can have changed the kernel sum (the support is complete there)
     full = prob.affected & ~prob.near_perm
     idx = np.flatnonzero(full & (prob.fluid_mask | (prob.wall_mask & (d < dx))))
-    gam = np.empty(len(idx))
-    grad = np.empty((len(idx), 3))
-    _sums_for(prob.kernel.name)(x, idx.astype(np.int64), nl.nbr, nl.count, h, prob.kernel.norm(3, h),
-                                dx**3, gam, grad)
+    gam, grad = _gradient_sums(prob.kernel, x, idx, h, dx, with_sum=True)
     dev = gam / gamma0 - 1.0
     res = h * np.linalg.norm(grad, axis=1)
     di = d[idx]
@@ -476,21 +500,19 @@ def _metrics(prob: _Problem, x, nl, gamma0, fluid_tri, shell_tri, mov) -> dict:
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.85,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1,
-         skin: float | None = None, perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
+         perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
     again) and the report. Deterministic for a given ``seed``."""
     t0 = time.perf_counter()
     kern = get_kernel(kernel)
     band = R if band is None else band
-    skin = 1.0 * dx if skin is None else skin
     prob = _Problem(ps, fluid, dx, h, R, band, kern)
-    sums = _sums_for(kern.name)
     gamma0 = lattice_kernel_sum(kern, h, dx)
     x0 = prob.x0.copy()
     x = x0.copy()
     mov = np.flatnonzero(prob.movable)
-    assert np.array_equal(mov, np.arange(len(mov)))       # movers first (the neighbour rows)
+    assert np.array_equal(mov, np.arange(len(mov)))       # movers first (see _Problem)
     if perturb > 0:
         # optional seeded jitter of the moving particles (tests), at most half the
         # distance to the wall so that it cannot carry a particle out of its volume
@@ -498,23 +520,16 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         jit = rng.uniform(-perturb, perturb, size=(len(mov), 3)) * dx
         lim = 0.5 * prob.d0[mov] / np.maximum(np.linalg.norm(jit, axis=1), 1e-300)
         x[mov] += jit * np.minimum(1.0, lim)[:, None]
-    radius = kern.support * h + skin
-    norm = kern.norm(3, h)
-    before = _metrics(prob, x, prob.neighbours(x, radius, prob.n_rows_metrics), gamma0, fluid.triangles,
-                      shell_tri, mov)
-    nl, x_ref = prob.neighbours(x, radius, len(mov)), x.copy()
+    t_setup = time.perf_counter()
+    before = _metrics(prob, x, gamma0, fluid.triangles, shell_tri, mov)
+    t_loop = time.perf_counter()
     d = prob.bound(x, mov, x0)
     u = np.zeros((len(mov), 3))
-    gam = np.empty(len(mov))
-    grad = np.empty((len(mov), 3))
     hist = []
     converged = False
     it, phase, released_at = 0, "pinned", None
     for it in range(1, max_iter + 1):
-        if np.max(np.linalg.norm(x[mov] - x_ref[mov], axis=1)) > 0.5 * skin:
-            nl = None        # the old list's memory goes before the new one's
-            nl, x_ref = prob.neighbours(x, radius, len(mov)), x.copy()
-        sums(x, mov, nl.nbr, nl.count, h, norm, dx**3, gam, grad)
+        grad = _gradient_sums(kern, x, mov, h, dx)[1]
         u = momentum * u - alpha * h * h * grad
         # step cap: STEP_CAP dx and half the distance to the wall (no face can be crossed)
         lim = np.minimum(STEP_CAP * dx, 0.5 * d)
@@ -541,9 +556,9 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         elif phase == "released" and move < tol_released:
             converged = True
             break
-    nl = None
-    after = _metrics(prob, x, prob.neighbours(x, radius, prob.n_rows_metrics), gamma0, fluid.triangles,
-                     shell_tri, mov)
+    t_after = time.perf_counter()
+    after = _metrics(prob, x, gamma0, fluid.triangles, shell_tri, mov)
+    t_end = time.perf_counter()
     out = ps.take(np.arange(ps.n))
     out.x[prob.sup] = x[:len(prob.sup)]
     _retag_walls(prob, out, x, mov)
@@ -551,7 +566,9 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
                      f"pinned layer until the RMS displacement per iteration < {tol:g} dx (or max_iter / 2; "
                      f"released at {released_at}), then on a spring (pull {pull:g}) until < {tol_released:g} dx "
                      f"(max_iter {max_iter})",
-                     hist, time.perf_counter() - t0)
+                     hist, time.perf_counter() - t0,
+                     {"setup": t_setup - t0, "iterations": t_after - t_loop,
+                      "metrics": (t_loop - t_setup) + (t_end - t_after)})
     return out, rep
 
 

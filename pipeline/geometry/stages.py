@@ -210,6 +210,7 @@ def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=
     man = _manifest([in_h5, fluid_stl, shell_stl], [out_h5, out.with_suffix(".png")], t0,
                     before=rep.before, after=rep.after, n_moving=rep.n_moving, n_support=rep.n_support,
                     iterations=rep.iterations, converged=rep.converged, criterion=rep.criterion,
-                    pack_s=round(rep.wall_s, 3), residual_history=rep.residual_history)
+                    pack_s=round(rep.wall_s, 3), pack_times_s={k: round(v, 3) for k, v in rep.times_s.items()},
+                    residual_history=rep.residual_history)
     write_json_atomic(out.with_suffix(".json"), man)
     return man

@@ -149,3 +149,13 @@ def test_probes_sample_the_flow_and_feed_spectra(tmp_path):
     assert xp.shape == (2, 2) and v.shape == (len(t), 2, 2) and np.all(np.diff(t) > 0)
     # t = 0: Taylor-Green velocity at the probe (0.25, 0.5): u = -cos(pi/2) sin(pi) = 0, v = sin(pi/2) cos(pi) = -1
     assert v[0, 0] == pytest.approx([0.0, -1.0], abs=0.05)
+
+
+def test_duplicate_ids_are_refused():
+    from solver.particles import ParticleSet
+    ps = ParticleSet.create(np.zeros((4, 2)), 1.0)
+    ids = ps.id.copy()
+    ids[3] = ids[1]
+    with pytest.raises(ValueError, match="not unique"):
+        ParticleSet(dim=2, id=ids, x=ps.x, v=ps.v, rho=ps.rho, p=ps.p, m=ps.m, vol=ps.vol,
+                    phase=ps.phase, kind=ps.kind)

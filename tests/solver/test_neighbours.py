@@ -77,3 +77,26 @@ def test_escaped_particles_are_found_and_keep_the_grid_bounded(rng):
     assert pairs_of(nl) == brute_force_pairs(x, box, 0.2)
     from solver.neighbours import CellGrid
     assert np.all(CellGrid.fit(x, box, 0.2, 2).ncell <= (1.0 + 4 * 0.2) / 0.1)
+
+
+@settings(max_examples=15, deadline=None)
+@given(n=st.integers(2, 300), seed=st.integers(0, 10_000), radius=st.floats(0.05, 0.6))
+def test_sorted_cells_runs_hold_every_neighbour(n, seed, radius):
+    """SortedCells + stencil_runs (the packing's walk without a stored list): the runs of
+    each particle hold every particle within the radius (brute force), and no slot twice."""
+    from solver.neighbours import SortedCells, stencil_runs
+    x = np.random.default_rng(seed).uniform(0.0, 1.0, (n, 3)) * [1.0, 0.7, 1.3]
+    cells = SortedCells.build(x, radius)
+    g = cells.grid
+    slot_of = {tuple(p): s for s, p in enumerate(cells.xs.T)}
+    assert len(slot_of) == n
+    want = brute_force_pairs(x, Box.make([0, 0, 0], [1, 1, 1], [False] * 3), radius)
+    runs = np.empty(((2 * cells.reach + 1) ** 2, 2), np.int64)
+    for i in range(n):
+        k = stencil_runs(cells.coord[i], cells.u[i], g.cell_size, g.ncell, cells.start, radius**2,
+                         cells.reach, runs)
+        slots = np.concatenate([np.arange(a, b) for a, b in runs[:k]]) if k else np.empty(0, int)
+        assert len(set(slots.tolist())) == len(slots)
+        got = {j for j in range(n) if slot_of[tuple(x[j])] in set(slots.tolist()) and j != i
+               and np.linalg.norm(x[j] - x[i]) < radius}
+        assert got == {b for a, b in want if a == i}
