@@ -411,7 +411,8 @@ class SortedCells:
     contiguous scan that LLVM vectorises, and each cell's first slot. For passes over
     a few rows of a large set whose list would not fit in memory: the packing at the
     paper's dx, where a list of the moving particles alone (radius 3h + dx, capacity
-    482) took 29 GiB. Rebuilt from scratch each time: an O(N) counting sort."""
+    482 slots of 4 B) would take 29 GB: 566,562 rows, 1.09 GB, at dx = 0.1 mm, times
+    27. Rebuilt from scratch each time: an O(N) counting sort."""
 
     grid: CellGrid
     start: np.ndarray

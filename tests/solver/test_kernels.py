@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from solver.kernels import QUINTIC_NORM, get_kernel, kernel_w_dw, quintic_dw, quintic_w
+from solver.kernels import QUINTIC_NORM, get_kernel, kernel_w_dw, quintic_w
 
 KERNEL_DIMS = [("quintic", 1), ("quintic", 2), ("quintic", 3), ("wendland_c2", 2), ("wendland_c2", 3)]
 
