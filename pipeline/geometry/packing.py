@@ -300,103 +300,207 @@ class _Problem:
         self.pull = 1.0
         self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
-        self.projected, self.ray = np.empty(0, np.int64), np.empty((0, 3))   # last projection
+        n_mov = int(self.movable.sum())
+        self.fixed, self.ray = np.zeros(n_mov, bool), np.zeros((n_mov, 3))   # last projection
         # ``bound`` asks for distances up to 2 dx at points within DISP_CAP dx of the
         # lattice point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
         mov = np.flatnonzero(self.movable)
         self.faces = _NearFaces(self.walls.triangles, self.x0[mov], (DISP_CAP + 2.25) * dx, dx)
 
     def bound(self, x, mov, x0):
-        """Surface bounding of the moving particles ``mov`` (indices into the support):
-        the displacement from the lattice point ``x0`` is capped at DISP_CAP dx, the
-        layer is put at offset dx/2 and the others at >= dx/2, both limited to the
+        """Surface bounding of the moving particles ``mov`` (the first len(mov) of the
+        support): the displacement from the lattice point ``x0`` is capped at DISP_CAP dx,
+        the layer is put at offset dx/2 and the others at >= dx/2, both limited to the
         medial surface (see the module docstring). Returns a lower bound of the
         distance to the wall surface of every moving particle (capped at 2 dx): exact
         for the layer and wherever it was recomputed; elsewhere the last exact distance
         minus the distance moved since, so that particles far from the wall are not
-        queried every iteration."""
-        dx = self.dx
-        disp = x[mov] - x0[mov]
-        n = np.linalg.norm(disp, axis=1)
-        over = n > DISP_CAP * dx
-        if over.any():
-            x[mov[over]] = x0[mov[over]] + disp[over] * (DISP_CAP * dx / n[over])[:, None]
-        p = x[mov]
-        if self._xchk is None:
-            self._dchk, self._xchk = np.zeros(len(mov)), p.copy()
-            d = np.zeros(len(mov))
-            rows = np.arange(len(mov))
-        else:
-            d = self._dchk - np.linalg.norm(p - self._xchk, axis=1)
-            rows = np.flatnonzero(self.layer[mov] | (d < 0.6 * dx))
-        dr, t, c = self.faces.closest(rows, p[rows], self.near)
-        d[rows] = dr
-        self._dchk[rows], self._xchk[rows] = dr, p[rows]
-        fix = (t >= 0) & (self.layer[mov[rows]] | (dr < 0.5 * dx))
-        self.projected, self.ray = rows[fix], np.empty((0, 3))
-        if not fix.any():
-            return d
-        f = rows[fix]
-        df, cf, tf = dr[fix], c[fix], t[fix]
-        u = (p[f] - cf) / np.maximum(df, 1e-300)[:, None]
-        # on the surface (within round-off) the direction is the face normal, own side
-        flat = df < 1e-9 * dx
-        u[flat] = self.wall_normals[tf[flat]] * self.side[mov[f[flat]], None]
-        s = np.full(len(f), 0.5 * dx)
-        s_lo = np.minimum(df, s)
-        dq = self.faces.closest(f, cf + s[:, None] * u, self.near)[0]
-        medial = dq < s * (1.0 - 1e-7)
-        if medial.any():         # bisection for the medial offset on [current distance, dx/2]
-            m = np.flatnonzero(medial)
-            lo, hi = s_lo[m], s[m]
-            for _ in range(4):            # to (dx/2) / 16; lo is always a valid point
-                mid = 0.5 * (lo + hi)
-                dm = self.faces.closest(f[m], cf[m] + mid[:, None] * u[m], self.near)[0]
-                good = dm >= mid * (1.0 - 1e-7)
-                lo = np.where(good, mid, lo)
-                hi = np.where(good, hi, mid)
-            s[m] = lo
-        q = cf + s[:, None] * u
-        if medial.any():
-            q[m], s[m], medial[m] = self._wedge(f[m], cf[m], u[m], lo, hi)
-        if self.pull < 1.0:
-            # released layer: pulled the fraction ``pull`` of the way back to its offset
-            # (a spring; pinned is pull = 1), pushed all the way where nearer than it
-            soft = ~medial & (df > s) & self.layer[mov[f]]
-            s[soft] = df[soft] + self.pull * (s[soft] - df[soft])
-            q[soft] = cf[soft] + s[soft, None] * u[soft]
-        self.thin[mov[f]] = medial
-        self.ray = u
-        x[mov[f]] = q
-        d[f] = s
-        self._dchk[f], self._xchk[f] = s, q
+        queried every iteration. Sets ``fixed`` (the movers put on their offset) and
+        ``ray`` (there, their unit direction from the closest surface point)."""
+        n = len(mov)
+        if self._xchk is None:            # no distance known yet: every mover is queried
+            self._dchk, self._xchk = np.zeros(n), x[:n].copy()
+        d = np.empty(n)
+        f = self.faces
+        _bound_movers(x, x0, self.dx, self.near, self.pull, self.layer, self.side, self.wall_normals,
+                      f.tri, f.start, f.items, self._dchk, self._xchk, self.thin, d, self.fixed, self.ray)
         return d
 
-    def _wedge(self, rows, c, u, lo, hi):
-        """From the medial point c + lo u, move along the bisector of the two nearest
-        faces towards the offset dx/2 where they form a wedge (normals < 120 deg apart:
-        a concave corner, not a wall thinner than dx). Each sub-step is shorter than
-        the current distance to the surface, so no face is crossed."""
-        dx = self.dx
-        q = c + lo[:, None] * u
-        _, _, cb = self.faces.closest(rows, c + hi[:, None] * u, self.near)
-        ub = c + hi[:, None] * u - cb
-        ub /= np.maximum(np.linalg.norm(ub, axis=1), 1e-300)[:, None]
-        b = u + ub
-        cos = 0.5 * np.linalg.norm(b, axis=1)
-        wedge = cos > 0.5
-        b[wedge] /= (2.0 * cos[wedge])[:, None]
-        dist = lo.copy()
-        rem = np.where(wedge, (0.5 * dx - lo) / np.maximum(cos, 1e-300), 0.0)
+
+@nb.njit(cache=True, inline="always")
+def _near_face(tri, start, items, a, p, dmax, c):
+    """Distance (capped at dmax) and triangle of the closest of mover a's faces to p;
+    the closest point into ``c``."""
+    c[:] = 0.0
+    return closest_of_items(tri, items, start[a], start[a + 1], p, dmax, -1, c)
+
+
+@nb.njit(cache=True, parallel=True)
+def _bound_movers(x, x0, dx, near, pull, layer, side, normals, tri, start, items, dchk, xchk, thin,
+                  d, fixed, ray):
+    """:meth:`_Problem.bound` of every mover a (rows 0..len(d)-1 of x): capped, queried
+    where it may be within 0.6 dx or is in the layer, and projected (medial offset
+    by bisection and the wedge walk of :func:`_wedge`)."""
+    n = d.shape[0]
+    for ch in nb.prange(n_row_chunks(n)):
+        c = np.empty(3)
+        w = np.empty(3)
+        u = np.empty(3)
+        q = np.empty(3)
+        a0, a1 = row_chunk(ch, n)
+        for a in range(a0, a1):
+            fixed[a] = False
+            m2 = 0.0
+            for k in range(3):
+                m2 += (x[a, k] - x0[a, k]) ** 2
+            m = math.sqrt(m2)
+            if m > DISP_CAP * dx:
+                for k in range(3):
+                    x[a, k] = x0[a, k] + (x[a, k] - x0[a, k]) * (DISP_CAP * dx / m)
+            moved = 0.0
+            for k in range(3):
+                moved += (x[a, k] - xchk[a, k]) ** 2
+            dlow = dchk[a] - math.sqrt(moved)
+            if not (layer[a] or dlow < 0.6 * dx):
+                d[a] = dlow
+                continue
+            p = x[a]
+            dr, t = _near_face(tri, start, items, a, p, near, c)
+            d[a] = dr
+            dchk[a] = dr
+            xchk[a] = p
+            if t < 0 or not (layer[a] or dr < 0.5 * dx):
+                continue
+            if dr < 1e-9 * dx:           # on the surface (round-off): the face normal, own side
+                for k in range(3):
+                    u[k] = normals[t, k] * side[a]
+            else:
+                for k in range(3):
+                    u[k] = (p[k] - c[k]) / dr
+            s = 0.5 * dx
+            for k in range(3):
+                q[k] = c[k] + s * u[k]
+            medial = _near_face(tri, start, items, a, q, near, w)[0] < s * (1.0 - 1e-7)
+            if medial:                   # bisection for the medial offset on [current distance, dx/2]
+                lo, hi = min(dr, s), s
+                for _ in range(4):       # to (dx/2) / 16; lo is always a valid point
+                    mid = 0.5 * (lo + hi)
+                    for k in range(3):
+                        q[k] = c[k] + mid * u[k]
+                    if _near_face(tri, start, items, a, q, near, w)[0] >= mid * (1.0 - 1e-7):
+                        lo = mid
+                    else:
+                        hi = mid
+                s, medial = _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w)
+            elif pull < 1.0 and dr > s and layer[a]:
+                # released layer: pulled the fraction ``pull`` of the way back to its offset
+                # (a spring; pinned is pull = 1), pushed all the way where nearer than it
+                s = dr + pull * (s - dr)
+                for k in range(3):
+                    q[k] = c[k] + s * u[k]
+            thin[a] = medial
+            fixed[a] = True
+            for k in range(3):
+                ray[a, k] = u[k]
+                x[a, k] = q[k]
+                xchk[a, k] = q[k]
+            d[a] = s
+            dchk[a] = s
+
+
+@nb.njit(cache=True, inline="always")
+def _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w):
+    """From the medial point c + lo u, move along the bisector of the two nearest
+    faces towards the offset dx/2 where they form a wedge (normals < 120 deg apart:
+    a concave corner, not a wall thinner than dx). Each sub-step is shorter than
+    the current distance to the surface, so no face is crossed. Writes the point
+    into q; returns (its distance, capped at dx/2; whether it is short of dx/2)."""
+    for k in range(3):
+        q[k] = c[k] + hi * u[k]
+    _near_face(tri, start, items, a, q, near, w)
+    bn = 0.0
+    for k in range(3):
+        w[k] = q[k] - w[k]               # towards the second face's closest point, reversed
+        bn += w[k] * w[k]
+    bn = max(math.sqrt(bn), 1e-300)
+    b2 = 0.0
+    for k in range(3):
+        w[k] = u[k] + w[k] / bn          # bisector u + ub
+        b2 += w[k] * w[k]
+    cos = 0.5 * math.sqrt(b2)
+    for k in range(3):
+        q[k] = c[k] + lo * u[k]
+    dist = lo
+    if cos > 0.5:
+        for k in range(3):
+            w[k] /= 2.0 * cos
+        rem = (0.5 * dx - lo) / cos
+        scratch = np.empty(3)
         for _ in range(3):
-            go = np.flatnonzero(rem > 1e-6 * dx)
-            if not len(go):
+            if rem <= 1e-6 * dx:
                 break
-            step = np.minimum(rem[go], 0.9 * dist[go])
-            q[go] += step[:, None] * b[go]
-            rem[go] -= step
-            dist[go] = self.faces.closest(rows[go], q[go], self.near)[0]
-        return q, np.minimum(dist, 0.5 * dx), dist < 0.5 * dx * (1.0 - 1e-3)
+            step = min(rem, 0.9 * dist)
+            for k in range(3):
+                q[k] += step * w[k]
+            rem -= step
+            dist = _near_face(tri, start, items, a, q, near, scratch)[0]
+    return min(dist, 0.5 * dx), dist < 0.5 * dx * (1.0 - 1e-3)
+
+
+@nb.njit(cache=True, parallel=True)
+def _advance(x, u, grad, d, momentum, step, cap, old):
+    """One heavy-ball step of the movers (rows 0..len(u)-1 of x; module docstring):
+    u <- momentum u - step grad, capped at ``cap`` and half the distance to the wall
+    ``d`` (so that no face is crossed), x <- x + u; the positions before it into
+    ``old``. Returns sum |grad|^2 (the residual)."""
+    n = u.shape[0]
+    part = np.zeros(n_row_chunks(n))
+    for c in nb.prange(n_row_chunks(n)):
+        a0, a1 = row_chunk(c, n)
+        acc = 0.0
+        for a in range(a0, a1):
+            m2 = 0.0
+            for k in range(3):
+                u[a, k] = momentum * u[a, k] - step * grad[a, k]
+                m2 += u[a, k] * u[a, k]
+                acc += grad[a, k] * grad[a, k]
+            lim = min(cap, 0.5 * d[a])
+            f = min(1.0, lim / max(math.sqrt(m2), 1e-300))
+            for k in range(3):
+                u[a, k] *= f
+                old[a, k] = x[a, k]
+                x[a, k] += u[a, k]
+        part[c] = acc
+    return part.sum()
+
+
+@nb.njit(cache=True, parallel=True)
+def _settle(x, old, u, fixed, ray):
+    """After the surface bounding: the projection removes the velocity along the
+    surface normal of the movers it put on their offset (its own jump is not carried
+    into the next step: with the momentum that would feed limit cycles). Returns the
+    sum of the squared steps and the largest step of the iteration."""
+    n = u.shape[0]
+    nc = n_row_chunks(n)
+    s2 = np.zeros(nc)
+    smax = np.zeros(nc)
+    for c in nb.prange(nc):
+        a0, a1 = row_chunk(c, n)
+        acc = 0.0
+        top = 0.0
+        for a in range(a0, a1):
+            if fixed[a]:
+                un = u[a, 0] * ray[a, 0] + u[a, 1] * ray[a, 1] + u[a, 2] * ray[a, 2]
+                for k in range(3):
+                    u[a, k] -= un * ray[a, k]
+            m2 = 0.0
+            for k in range(3):
+                m2 += (x[a, k] - old[a, k]) ** 2
+            acc += m2
+            top = max(top, m2)
+        s2[c] = acc
+        smax[c] = top
+    return s2.sum(), math.sqrt(smax.max()) if nc else 0.0
 
 
 class _LatticeIndex:
@@ -500,7 +604,7 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.85,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1,
-         perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
+         stall: float = 0.0, window: int = 20, perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
     again) and the report. Deterministic for a given ``seed``."""
@@ -527,33 +631,26 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     u = np.zeros((len(mov), 3))
     hist = []
     converged = False
-    it, phase, released_at = 0, "pinned", None
+    it, phase, released_at, phase_start = 0, "pinned", None, 0
+    old = np.empty((len(mov), 3))
     for it in range(1, max_iter + 1):
         grad = _gradient_sums(kern, x, mov, h, dx)[1]
-        u = momentum * u - alpha * h * h * grad
-        # step cap: STEP_CAP dx and half the distance to the wall (no face can be crossed)
-        lim = np.minimum(STEP_CAP * dx, 0.5 * d)
-        mag = np.linalg.norm(u, axis=1)
-        u *= np.minimum(1.0, lim / np.maximum(mag, 1e-300))[:, None]
-        old = x[mov]
-        x[mov] = old + u
+        g2 = _advance(x, u, grad, d, momentum, alpha * h * h, STEP_CAP * dx, old)
         d = prob.bound(x, mov, x0)
-        # the projection removes the velocity along the surface normal; its own jump is
-        # not carried into the next step (that would feed limit cycles with the momentum)
-        f, n = prob.projected, prob.ray
-        u[f] -= np.einsum("ij,ij->i", u[f], n)[:, None] * n
-        step = np.linalg.norm(x[mov] - old, axis=1) / dx if len(mov) else np.zeros(1)
-        move = float(np.sqrt((step**2).mean()))
-        hist.append({"it": it, "phase": phase, "rms_step_dx": move, "max_step_dx": float(step.max()),
-                     "residual_rms": float(h * np.sqrt((grad**2).sum(1).mean()))})
+        s2, smax = _settle(x, old, u, prob.fixed, prob.ray)
+        move = math.sqrt(s2 / max(len(mov), 1)) / dx
+        hist.append({"it": it, "phase": phase, "rms_step_dx": move, "max_step_dx": smax / dx,
+                     "residual_rms": h * math.sqrt(g2 / max(len(mov), 1))})
         if log and (it % 25 == 0 or it == 1):
-            log(f"pack it {it} ({phase}): step rms {move:.2e} dx, max {step.max():.2e} dx, "
+            log(f"pack it {it} ({phase}): step rms {move:.2e} dx, max {smax / dx:.2e} dx, "
                 f"residual {hist[-1]['residual_rms']:.3e}")
-        if phase == "pinned" and (move < tol or it >= max_iter // 2):
+        past = hist[-1 - window]["residual_rms"] if it - phase_start > window else math.inf
+        stalled = stall > 0 and hist[-1]["residual_rms"] > (1.0 - stall) * past
+        if phase == "pinned" and (move < tol or stalled or it >= max_iter // 2):
             # the staircase is gone: release the layer (see the module docstring)
-            phase, released_at = "released", it
+            phase, released_at, phase_start = "released", it, it
             prob.pull = pull
-        elif phase == "released" and move < tol_released:
+        elif phase == "released" and (move < tol_released or stalled):
             converged = True
             break
     t_after = time.perf_counter()
