@@ -44,18 +44,29 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   surface >= R away). The exact inside tests at the end count what left its
   volume anyway (``escaped``).
 * **Two phases.** Pinned: the layer is held on its offset surface while it slides
-  into an even spread, until the RMS displacement of the moving particles in one
-  iteration, after projection, is below ``tol`` dx (a few particles in corners keep
-  sliding along the surface, so the maximum is logged but not the criterion) or
-  max_iter / 2. Released: each layer particle is then only pulled the fraction
-  ``pull`` of the way back to its offset per iteration (a spring) and pushed fully
-  out where nearer than it, so the layers settle where their kernel sums are even;
-  converged when the RMS displacement is below ``tol_released`` dx. Measured on the
-  tiny nozzle (dx = 0.1 mm, 28k movers, 400 iterations at most): pinned only (the
-  earlier step alpha 0.2, momentum 0.7), the near-wall fluid kept a kernel-sum spread
-  of 2.0e-2 (max) and the interior ring 8.1e-3; released with pull 0.1, 7.6e-3 and
-  6.1e-3, at a surface distance of 0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3
-  and 0.05 dx).
+  into an even spread. Released: each layer particle is then only pulled the
+  fraction ``pull`` of the way back to its offset per iteration (a spring) and
+  pushed fully out where nearer than it, so the layers settle where their kernel
+  sums are even. Measured on the tiny nozzle (dx = 0.1 mm, 28k movers, 400
+  iterations at most): pinned only (the earlier step alpha 0.2, momentum 0.7), the
+  near-wall fluid kept a kernel-sum spread of 2.0e-2 (max) and the interior ring
+  8.1e-3; released with pull 0.1, 7.6e-3 and 6.1e-3, at a surface distance of
+  0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3 and 0.05 dx).
+* **When a phase ends.** When the RMS displacement of the movers in one iteration,
+  after projection, is below ``tol`` dx (pinned; ``tol_released`` released), or when
+  the residual h |grad Gamma| (RMS) fell by less than the fraction ``stall`` over the
+  last ``window`` iterations of the phase (0 switches this off), or at max_iter / 2
+  (pinned). The displacement alone is not enough: particles keep migrating slowly
+  along the walls (traced on the paper geometry at 0.1 mm: wall particles of the
+  second layer at 0.01-0.026 dx per iteration for 30 iterations) and a few jump in
+  corners, so the RMS displacement stays near 1.3e-3 dx while the residual decays
+  by 1-2 % per 20 iterations, with little change in the kernel sums. Measured on the
+  paper geometry at 0.1 mm (566,562 movers): displacement rules only, momentum
+  0.85: 540 iterations, kernel-sum spread (max/RMS) interior 9.8e-3/1.38e-3, near
+  wall 1.71e-2/2.38e-3, first wall layer 2.03e-2/5.19e-3; with stall 0.02 over 20
+  and momentum 0.92 (the defaults): 226 iterations, 1.05e-2/1.58e-3,
+  1.60e-2/2.65e-3, 1.94e-2/5.21e-3 (stall 0.04: 184 iterations, interior max
+  1.48e-2). Tiny nozzle: 316 -> 148 iterations, near wall 7.6e-3 -> 7.5e-3 (max).
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
 and mean) in the fluid interior (the frozen fluid within 3h + dx of a mover's
@@ -602,9 +613,9 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
 
 
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
-         kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.85,
+         kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.92,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1,
-         stall: float = 0.0, window: int = 20, perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
+         stall: float = 0.02, window: int = 20, perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
     again) and the report. Deterministic for a given ``seed``."""
@@ -660,8 +671,9 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     out.x[prob.sup] = x[:len(prob.sup)]
     _retag_walls(prob, out, x, mov)
     rep = PackReport(before, after, len(mov), len(prob.sup), it, converged,
-                     f"pinned layer until the RMS displacement per iteration < {tol:g} dx (or max_iter / 2; "
-                     f"released at {released_at}), then on a spring (pull {pull:g}) until < {tol_released:g} dx "
+                     f"pinned layer until the RMS displacement per iteration < {tol:g} dx, the residual "
+                     f"fell < {stall:g} over {window} iterations, or max_iter / 2 (released at {released_at}), "
+                     f"then on a spring (pull {pull:g}) until < {tol_released:g} dx or the same residual stall "
                      f"(max_iter {max_iter})",
                      hist, time.perf_counter() - t0,
                      {"setup": t_setup - t0, "iterations": t_after - t_loop,

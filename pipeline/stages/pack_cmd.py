@@ -13,6 +13,10 @@ def add_arguments(p):
                    help="release the pinned surface layer when the RMS displacement per iteration < tol dx")
     p.add_argument("--tol-released", type=float, default=5e-4,
                    help="then stop when the RMS displacement per iteration < this (dx)")
+    p.add_argument("--stall", type=float, default=0.02,
+                   help="a phase also ends when the residual fell by less than this fraction over "
+                        "the last --window iterations (0: off)")
+    p.add_argument("--window", type=int, default=20, help="iterations of the --stall rule")
     p.add_argument("--seed", type=int, default=0)
 
 
@@ -23,7 +27,8 @@ def run(args) -> int:
     max_iter = args.max_iter if args.max_iter is not None else \
         (scene.geometry.pack_iterations if scene.geometry is not None else 300)
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
-                     max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, seed=args.seed)
+                     max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, stall=args.stall,
+                     window=args.window, seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

@@ -120,14 +120,34 @@ def test_packing_removes_surface_alias_no_escape(packed):
         assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.05
         assert a[layer]["surface_dist_min"] >= 0.5 - 1e-6
     # the lattice (fluid + wall lattices are one lattice) has the exact kernel sum; the
-    # packed layers cost about 1e-2 at h = dx on this 10-dx pipe (measured max 9.3e-3 in
-    # the frozen ring, 1.04e-2 near-wall fluid, 3.7e-3 wall layer; target 1e-2 near the
-    # wall); the pinned layer alone (phase 1 only) left 1.2e-2 / 1.7e-2 / 1.1e-2
+    # packed layers cost about 1e-2 at h = dx on this 10-dx pipe (measured max 8.7e-3 in
+    # the frozen ring, 9.7e-3 near-wall fluid, 3.8e-3 wall layer in 210 iterations; the
+    # displacement rules alone at momentum 0.85: 9.3e-3 / 1.04e-2 / 3.7e-3 in 365; target
+    # 1e-2 near the wall); the pinned layer alone (phase 1 only) left 1.2e-2 / 1.7e-2 / 1.1e-2
     assert b["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-9
     assert a["interior"]["kernel_sum_dev_max"] < 1.2e-2
     assert a["near_wall_fluid"]["kernel_sum_dev_max"] < 1.3e-2
     assert a["first_wall_layer"]["kernel_sum_dev_max"] < 1e-2
     assert a["near_wall_fluid"]["residual_rms"] < 1e-2
+
+
+def test_packing_phases_end_by_their_rules(packed):
+    # each phase ends by a rule of pack(): the RMS displacement below its tolerance, or
+    # the residual fallen by less than stall = 2 % over the phase's last 20 iterations
+    _, rep = packed
+    h = rep.residual_history
+    res = np.array([e["residual_rms"] for e in h])
+    rel = next(i for i, e in enumerate(h) if e["phase"] == "released")   # first released row
+    ends = {"pinned": (rel - 1, 0, 1e-3), "released": (len(h) - 1, rel, 5e-4)}
+    stalled = {}
+    for phase, (i, first, tol) in ends.items():
+        stalled[phase] = i - first >= 20 and res[i] > 0.98 * res[i - 20]
+        assert h[i]["rms_step_dx"] < tol or stalled[phase], phase
+        # and not earlier: no row of the phase before its end met a rule
+        for j in range(first, i):
+            assert h[j]["rms_step_dx"] >= tol and not (j - first >= 20 and res[j] > 0.98 * res[j - 20]), (phase, j)
+    # on this pipe the displacement alone would not have ended the released phase yet
+    assert stalled["released"]
 
 
 def test_packing_wall_normals_follow_moved_particles(packed, lattice):
