@@ -11,6 +11,10 @@ quality evaluations ~ N_support ~ wall area / dx^2, times the iterations of the 
 at --converge-dx (taken to convergence), the set-up (wall distance of every particle,
 EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx^-2;
 peak = lattice memory + packing extra.
+
+The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --converge-dx
+3.333e-5 --converge-iter 300` measures it directly (28 min, 19.5 GiB peak at 01a247f:
+results/preprocess_paper_dx_20261217_01a247f.json).
 """
 
 from __future__ import annotations
