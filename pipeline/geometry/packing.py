@@ -58,8 +58,8 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   last ``window`` iterations of the phase (0 switches this off), or at max_iter / 2
   (pinned). The displacement alone is not enough: particles keep migrating slowly
   along the walls (traced on the paper geometry at 0.1 mm: wall particles of the
-  second layer at 0.01-0.026 dx per iteration for 30 iterations) and a few jump in
-  corners, so the RMS displacement stays near 1.3e-3 dx while the residual decays
+  second layer at 0.01-0.026 dx per iteration for 30 iterations) and the largest step
+  stays at 0.03-0.1 dx, so the RMS displacement stays near 1.3e-3 dx while the residual decays
   by 1-2 % per 20 iterations, with little change in the kernel sums. Measured on the
   paper geometry at 0.1 mm (566,562 movers): displacement rules only, momentum
   0.85: 540 iterations, kernel-sum spread (max/RMS) interior 9.8e-3/1.38e-3, near
