@@ -70,6 +70,7 @@ def one(dx: float, pack_iter: int, work: Path) -> dict:
         out["rss_after_pack_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
         out["pack_extra_GiB"] = max(out["rss_after_pack_GiB"] - out["rss_after_lattice_GiB"], 0.0)
         out["pack_before"], out["pack_after"] = rep.before, rep.after
+        out["pack_sides"] = rep.sides
     out["peak_rss_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     return out
 

@@ -175,6 +175,8 @@ def _tables(rep: dict) -> list[tuple[str, list[tuple[str, str]]]]:
         pre.append(("packing", f"{rep['pack']['iterations']} iterations, converged {rep['pack']['converged']}"))
         pre.append(("packing before", _fmt(rep["pack"]["before"])))
         pre.append(("packing after", _fmt(rep["pack"]["after"])))
+        if rep["pack"].get("sides"):
+            pre.append(("packing: sides of the surface layer (dithered)", _fmt(rep["pack"]["sides"])))
     if pre:
         t.append(("Preprocessing", pre))
     s = rep["solve"]

@@ -36,13 +36,42 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   the closest surface point, the largest offset s <= dx/2 at which that point is
   still the closest (bisection), so a particle is never pushed through the
   opposite face.
+* **Sides of the surface layer (error diffusion).** The lattice cut gives the
+  fluid next to a flat face the wrong number of particles per area, by up to half
+  a layer: constant over a facet parallel to a lattice plane, a moiré of period
+  dx / sin(angle) otherwise; the wall side has the opposite error (together they
+  are the lattice). Relaxation could even it out only by moving particles several
+  dx along the wall, and more iterations do not (0.1 mm, 800 iterations: near-wall
+  RMS 2.65e-3 -> 2.04e-3, wall layer max 1.94e-2 -> 2.07e-2). Traced at 50 um on
+  the paper geometry: the worst kernel sums of all groups sat on the cavity's
+  facetted cylinder, the wall layer at -1.7 % (mean) on the facets near 0 deg and
+  +1.9 % near 45 deg, the fluid beside it of the opposite sign. So the sides are
+  re-chosen before the iterations: each layer particle gets the fraction phi of its
+  lattice cube on the fluid side of its closest face (the exact cube-plane volume),
+  and 1-bit error diffusion of phi (Floyd & Steinberg's idea, in one dimension)
+  along the particles of each face in Z (Morton) order makes it fluid where the
+  carried sum reaches 1/2, so that the fluid count of any run of that order
+  equals its fluid volume / dx^3 to within one particle, and a ball is covered
+  by a few runs (a raster order needs one per row: measured at 50 um, wall layers
+  of the 2-dx walls at -5.9 % where the rows' errors added up). A particle whose side changes jumps across
+  its face to the offset dx/2 on the other side (0.35 dx beside its mirror point,
+  which on a facet parallel to a lattice plane is another particle's place) and
+  takes that side's kind (and
+  the phase, mass and density of its nearest new neighbour); only where both
+  offsets are at dx/2 from every face (not in a wall thinner than dx nor in a
+  corner). Paper geometry at 0.1 mm: 22,208 of 177,466 layer particles change
+  sides, the layer's fluid count minus its volume 310 -> 0.4 particles, 226 -> 174
+  iterations, kernel-sum spread (max / RMS) interior 1.05e-2 / 1.58e-3 -> 8.7e-3 /
+  1.07e-3, near wall 1.60e-2 / 2.65e-3 -> 8.9e-3 / 1.75e-3, wall layer 1.94e-2 /
+  5.21e-3 -> 1.14e-2 / 3.62e-3.
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
-  wall face; its displacement from the lattice point is capped at 0.75 dx, so a
-  wall particle (start < R - dx from the surface) stays inside the shell (outer
-  surface >= R away). The exact inside tests at the end count what left its
-  volume anyway (``escaped``).
+  wall face (the jumps above land at dx/2 from every face); its displacement from
+  its reference point (the lattice point, or where it jumped to) is capped at
+  0.75 dx, so a wall particle (reference < R - dx from the surface) stays inside
+  the shell (outer surface >= R away). The exact inside tests at the end count
+  what left its volume anyway (``escaped``).
 * **Two phases.** Pinned: the layer is held on its offset surface while it slides
   into an even spread. Released: each layer particle is then only pulled the
   fraction ``pull`` of the way back to its offset per iteration (a spring) and
@@ -70,9 +99,9 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
 and mean) in the fluid interior (the frozen fluid within 3h + dx of a mover's
-lattice point: the only interior the packing can disturb), in the fluid within R
-of the wall and
-in the first wall layer;
+lattice point, and within 3h of a particle that changed sides: the only interior
+the packing can disturb), in the fluid within R of the wall and in the first wall
+layer;
 zero-order residual h |sum_j V_j grad W_ij|; distance of the first wall and fluid
 layers to the CAD surface relative to dx/2 (``surface_dist_minus_half_dx_rms``,
 all particles; ``..._rms_thick`` without the particles on a medial surface of a
@@ -88,6 +117,8 @@ Negi & Ramachandran (2021), Algorithms for uniform particle initialization in
 domains with complex boundaries, Comput. Phys. Commun. 265, 108008;
 Zhu, Zhang & Adams (2021), CAD-compatible body-fitted particle generator,
 J. Comput. Phys. 426, 109916 (SPHinXsys level-set relaxation, surface bounding);
+Floyd & Steinberg (1976), An adaptive algorithm for spatial greyscale, Proc. SID
+17, 75 (error diffusion);
 validation-data.md sections 0.1 and 3.5 (targets).
 """
 
@@ -112,6 +143,8 @@ from .patches import PatchedMesh
 STEP_CAP = 0.05
 #: largest displacement from the lattice point, in dx (keeps wall particles in the shell)
 DISP_CAP = 0.75
+#: a particle that changes sides lands this far (dx) from the mirror point, along the face
+LAND_SHIFT = 0.35
 
 
 #: fast-math of the packing sums: reassociation lets LLVM vectorise the per-row
@@ -257,14 +290,22 @@ class PackReport:
     #: wall time of the set-up (support, container, face lists), of the iterations and
     #: of the two quality evaluations (s): they scale differently with dx
     times_s: dict = field(default_factory=dict)
+    #: the dithered sides of the surface layer: particles moved across the wall
+    #: surface each way, the fluid count minus the fluid volume / dx^3 of the layer
+    #: before and after
+    sides: dict = field(default_factory=dict)
 
 
 class _Problem:
     """The packing sub-problem: support particles near the walls, which of them move,
     which form the surface layer, and the wall-surface queries."""
 
-    def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel):
+    def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel, dither=True, seed=0):
         self.dx, self.h, self.R = dx, h, R
+        # largest displacement of a mover from its lattice point, in dx: DISP_CAP, and
+        # with the dithered sides a jump across the surface before it (< 0.87 dx to the
+        # face, dx/2 beyond, LAND_SHIFT dx along it)
+        disp = DISP_CAP + (0.87 + 0.5 + LAND_SHIFT + 0.03 if dither else 0.0)
         self.kernel = kernel
         self.walls = fluid.submesh(fluid.wall_groups())
         self.wall_normals = self.walls.face_normals()
@@ -272,9 +313,10 @@ class _Problem:
         # the exact wall distance only where it decides who moves and the metric groups
         cut = max(band, R) + dx
         grid = TriGrid(self.walls.triangles, cell=dx, reach=cut)
-        d, t, _ = closest(grid, ps.x, cut)
-        del grid
+        d, t, c = closest(grid, ps.x, cut)
         d[t < 0] = np.inf
+        near = np.flatnonzero(d < dx)             # the closest point only where the dithering needs it
+        c = c[near]
         # the bounding step only needs faces within 2 dx (steps are <= STEP_CAP dx)
         self.near = 2.0 * dx
         perm = fluid.submesh(fluid.permeable_groups())
@@ -284,39 +326,127 @@ class _Problem:
             near_perm = closest(pg, ps.x, R + 2 * dx)[1] >= 0
         fl_all, wl_all = ps.kind == Kind.FLUID, ps.kind == Kind.WALL
         movable = ((fl_all & (d < band)) | (wl_all & (d < R - dx))) & ~near_perm
+        lay = movable[near]
+        flip, land, self.sides = np.empty(0, np.int64), np.empty((0, 3)), {}
+        if dither:
+            flip, land, self.sides = self._dither(ps, grid, cut, near[lay], t[near[lay]], c[lay], seed)
+        del grid, c
         on = np.flatnonzero(ps.kind != Kind.MARKER)
         lat = _LatticeIndex(ps.x[on], dx)
         # support: the particles within reach of a mover's lattice point (a mover moves
-        # < dx): its neighbours, and the complete supports of the frozen particles whose
-        # kernel sum a mover can change (the metrics' "interior")
-        dmov = lat.distance_to(ps.x[movable], ps.x[on])
-        keep = dmov <= 2 * radius + 2 * dx
-        # movers first, then the frozen particles whose kernel sum they can change (the
-        # rows of the metrics' sums; the iterations sum over the movers' rows alone)
-        rank = np.where(movable[on], 0, np.where(dmov <= radius + dx, 1, 2))[keep]
-        self.sup = on[keep][np.argsort(rank, kind="stable")]
-        n_affected = int((rank < 2).sum())
-        box = _container(lat, ps.x[self.sup[wl_all[self.sup]]], radius)
-        self.x0 = np.concatenate([ps.x[self.sup], box])
-        k = np.concatenate([ps.kind[self.sup], np.full(len(box), -1, ps.kind.dtype)])
-        ds = np.concatenate([d[self.sup], np.full(len(box), np.inf)])
+        # < disp + 0.25 dx): its neighbours (``n_iter`` rows: all the iterations sort and
+        # sum over), and the complete supports of the frozen particles whose kernel sum
+        # a mover can change (the metrics' rows), with the frozen container beyond the
+        # shell (added for the packing only); movers first, rows in that order
+        pad = int(math.ceil(radius / dx))
+        field = lat.distance_field(ps.x[movable], pad)
+        dmov = lat.sample(field, ps.x[on], pad)
+        keep = dmov <= 2 * radius + (disp + 1.25) * dx
+        sup, dmov = on[keep], dmov[keep]
+        box = _container(lat, ps.x[sup[wl_all[sup]]], radius)
+        dbox = lat.sample(field, box, pad)
+        del field
+        reach = radius + (disp + 0.25) * dx
+        rank = np.concatenate([np.where(movable[sup], 0, np.where(dmov <= reach, 1, 2)),
+                               np.where(dbox <= reach, 1, 2)])
+        order = np.argsort(rank, kind="stable")
+        #: each row's particle in ``ps`` (-1: a container point)
+        self.src = np.concatenate([sup, np.full(len(box), -1)])[order]
+        real = self.src >= 0
+        self.n_iter = int((rank <= 1).sum())
+        self.affected = np.arange(len(order)) < self.n_iter
+        # the metrics' rows: within reach of a mover without the dithering (the same
+        # frozen ring with or without it)
+        self.ring = np.concatenate([dmov <= radius + dx, np.zeros(len(box), bool)])[order]
+        s = np.maximum(self.src, 0)
+        self.x0 = np.concatenate([ps.x[sup], box])[order]
+        k = np.where(real, ps.kind[s], -1)
+        ds = np.where(real, d[s], np.inf)
         self.d0 = ds
-        self.affected = np.arange(len(ds)) < n_affected
         fl, wl = k == Kind.FLUID, k == Kind.WALL
         self.fluid_mask, self.wall_mask = fl, wl
-        self.near_perm = np.concatenate([near_perm[self.sup], np.zeros(len(box), bool)])
+        self.near_perm = real & near_perm[s]
         self.side = np.where(fl, -1.0, 1.0)      # along the face normal (out of the fluid)
-        self.movable = np.concatenate([movable[self.sup], np.zeros(len(box), bool)])
+        self.movable = real & movable[s]
         self.layer = self.movable & (ds < dx)
         self.pull = 1.0
         self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
         n_mov = int(self.movable.sum())
         self.fixed, self.ray = np.zeros(n_mov, bool), np.zeros((n_mov, 3))   # last projection
+        # the dithered jumps by row; each mover's reference point (the displacement cap):
+        # its lattice point, or where it jumps to
+        row = np.full(ps.n, -1)
+        row[self.src[real]] = np.flatnonzero(real)
+        self.flip_rows, self.flip_to = row[flip], land
+        del row
+        self.switched = np.zeros(n_mov, bool)
+        self.ref = self.x0[:n_mov].copy()
+        self.ref[self.flip_rows] = land
         # ``bound`` asks for distances up to 2 dx at points within DISP_CAP dx of the
-        # lattice point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
+        # reference point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
+        # (the lattice points of the jumping particles, for the metrics before, are
+        # within 0.87 dx of a face that is within dx/2 of the reference point)
         mov = np.flatnonzero(self.movable)
-        self.faces = _NearFaces(self.walls.triangles, self.x0[mov], (DISP_CAP + 2.25) * dx, dx)
+        self.faces = _NearFaces(self.walls.triangles, self.ref[mov], (DISP_CAP + 2.25) * dx, dx)
+
+    def _dither(self, ps: ParticleSet, grid: TriGrid, cut: float, a, t, c, seed):
+        """Sides of the surface layer by error diffusion (module docstring): the
+        fraction phi of each layer particle's lattice cube on the fluid side of its
+        closest wall face (exact for a plane) is carried along the particles of each
+        face in Z order, and a particle is fluid where the carried sum reaches 1/2,
+        so that the fluid count of any run of the order matches its fluid volume to
+        within one particle. A particle whose side changes will jump to the offset
+        dx/2 on its new side, LAND_SHIFT dx from its mirror point along the face (a
+        direction drawn from ``seed``); only where both offsets are clean (at dx/2
+        from every face: not in a wall thinner than dx nor in a corner). ``a``: the
+        layer's particles in
+        ``ps``, ``t`` and ``c`` their closest wall face and point. Returns the
+        particles that jump, their landing points and the counts."""
+        dx = self.dx
+        nrm = self.wall_normals[t]                         # out of the fluid
+        was = ps.kind[a] == Kind.FLUID
+        side = np.where(was, -1.0, 1.0)[:, None]
+        own, other = c + 0.5 * dx * side * nrm, c - 0.5 * dx * side * nrm
+        clean = np.ones(len(a), bool)
+        for p in (own, other):
+            clean &= closest(grid, p, cut)[0] >= 0.5 * dx * (1.0 - 1e-3)
+        a, nrm, c, other, was = a[clean], nrm[clean], c[clean], other[clean], was[clean]
+        x = ps.x[a]
+        s = np.einsum("ij,ij->i", x - c, nrm) / dx         # from the face's plane, + out of the fluid
+        phi = _fluid_fraction(s, np.ascontiguousarray(nrm))
+        key = np.round((x - x.min(0)) / dx).astype(np.int64)
+        order = np.lexsort((_morton(key), t[clean]))
+        fluid = np.empty(len(a), bool)
+        fluid[order] = _error_diffusion(phi[order])
+        flip = fluid != was
+        # land beside the mirror point, not on it: on a facet parallel to a lattice plane
+        # the mirror of a lattice point is another one's offset point (measured: pairs
+        # at distance 0, where the kernel gradient vanishes and they never part)
+        land, n_f = other[flip], nrm[flip]
+        v = np.random.default_rng(seed).normal(size=land.shape)
+        v -= np.einsum("ij,ij->i", v, n_f)[:, None] * n_f
+        v *= (LAND_SHIFT * dx) / np.maximum(np.linalg.norm(v, axis=1), 1e-300)[:, None]
+        for sign in (1.0, -1.0):
+            todo = np.flatnonzero(np.all(land == other[flip], axis=1))
+            q = land[todo] + sign * v[todo]
+            ok = closest(grid, q, cut)[0] >= 0.5 * dx * (1.0 - 1e-3)
+            land[todo[ok]] = q[ok]
+        return a[flip], land, {
+            "layer_particles": len(a), "fluid_to_wall": int((flip & was).sum()),
+            "wall_to_fluid": int((flip & ~was).sum()),
+            "fluid_count_minus_volume_lattice": float(was.sum() - phi.sum()),
+            "fluid_count_minus_volume_dithered": float(fluid.sum() - phi.sum())}
+
+    def apply_dither(self, x):
+        """Move the dithered particles to their new side (positions ``x``, masks)."""
+        j = self.flip_rows
+        x[j] = self.flip_to
+        self.d0[j] = 0.5 * self.dx
+        self.switched[j] = True
+        for m in (self.fluid_mask, self.wall_mask):
+            m[j] ^= True
+        self.side[j] *= -1.0
 
     def bound(self, x, mov, x0):
         """Surface bounding of the moving particles ``mov`` (the first len(mov) of the
@@ -514,6 +644,63 @@ def _settle(x, old, u, fixed, ray):
     return s2.sum(), math.sqrt(smax.max()) if nc else 0.0
 
 
+@nb.njit(cache=True, parallel=True)
+def _fluid_fraction(s, nrm):
+    """Volume fraction of the unit cube centred on each point on the side p.n < -s
+    of a plane (n unit, s the centre's signed distance in cube edges): with n sorted
+    |n1| <= |n2| <= |n3|, the fraction along p3 is clamp(alpha - beta p1, 0, 1),
+    integrated over p1 exactly (C: antiderivative of the clamp) and over p2 by the
+    midpoint rule (64 rows)."""
+    m = 64
+    out = np.empty(s.size)
+    for i in nb.prange(s.size):
+        c = np.sort(np.abs(nrm[i]))
+        beta = c[0] / c[2]
+        f = 0.0
+        for k in range(m):
+            p2 = -0.5 + (k + 0.5) / m
+            alpha = (-s[i] - c[1] * p2) / c[2] + 0.5
+            if beta < 1e-9:
+                f += min(max(alpha, 0.0), 1.0)
+            else:
+                f += (_clamp_integral(alpha + 0.5 * beta) - _clamp_integral(alpha - 0.5 * beta)) / beta
+        out[i] = f / m
+    return out
+
+
+@nb.njit(cache=True, inline="always")
+def _clamp_integral(y):
+    """Antiderivative of clamp(y, 0, 1), zero at y <= 0."""
+    if y <= 0.0:
+        return 0.0
+    if y < 1.0:
+        return 0.5 * y * y
+    return y - 0.5
+
+
+def _morton(key: np.ndarray) -> np.ndarray:
+    """Z-order (Morton) index of non-negative integer 3-vectors (21 bits per axis):
+    any ball is covered by a few runs of it, unlike a raster order (one per row)."""
+    out = np.zeros(len(key), np.int64)
+    for b in range(21):
+        for k in range(3):
+            out |= ((key[:, k] >> b) & 1) << (3 * b + k)
+    return out
+
+
+@nb.njit(cache=True)
+def _error_diffusion(phi):
+    """1-bit error diffusion of the fractions phi in their order (True: fluid)."""
+    out = np.empty(phi.size, np.bool_)
+    acc = 0.0
+    for i in range(phi.size):
+        acc += phi[i]
+        out[i] = acc >= 0.5
+        if out[i]:
+            acc -= 1.0
+    return out
+
+
 class _LatticeIndex:
     """Integer keys of the lattice the particles were built on (lattice.py): the
     frozen particles sit on it exactly, and the packing asks which lattice points
@@ -536,15 +723,21 @@ class _LatticeIndex:
         """Grid index of points x in the lattice's box grown by ``pad`` points."""
         return np.round((x - self.origin) / self.dx).astype(np.int64) - self.lo + pad
 
-    def distance_to(self, src: np.ndarray, at: np.ndarray) -> np.ndarray:
-        """Distance from each lattice point ``at`` to the nearest of the lattice
-        points ``src`` (exact Euclidean distance transform; inf without sources)."""
+    def distance_field(self, src: np.ndarray, pad: int = 0) -> np.ndarray:
+        """Distance (float32) of every point of the lattice's box grown by ``pad`` points
+        to the nearest of the lattice points ``src`` (exact Euclidean distance
+        transform; inf without sources)."""
+        shape = tuple(self.shape + 2 * pad)
         if not len(src):
-            return np.full(len(at), np.inf)
+            return np.full(shape, np.inf, np.float32)
         from scipy.ndimage import distance_transform_edt
-        free = np.ones(tuple(self.shape), bool)
-        free[tuple(self.index(src).T)] = False
-        return distance_transform_edt(free, sampling=self.dx)[tuple(self.index(at).T)]
+        free = np.ones(shape, bool)
+        free[tuple(self.index(src, pad).T)] = False
+        return distance_transform_edt(free, sampling=self.dx).astype(np.float32)
+
+    def sample(self, field: np.ndarray, at: np.ndarray, pad: int = 0) -> np.ndarray:
+        """``field`` (of :meth:`distance_field`) at the lattice points ``at``."""
+        return field[tuple(self.index(at, pad).T)].astype(np.float64)
 
 
 def _container(lat: _LatticeIndex, wall: np.ndarray, radius: float) -> np.ndarray:
@@ -576,7 +769,15 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
     # movers farther than 2 dx from the wall: the lattice distance (they moved < dx)
     d[mov] = np.where(dm < prob.near, dm, d[mov])
     # evaluate where a mover can have changed the kernel sum (the support is complete there)
-    full = prob.affected & ~prob.near_perm
+    ring = prob.ring.copy()
+    jumped = np.flatnonzero(prob.switched)
+    out_ring = np.flatnonzero(prob.affected & ~ring & (prob.src >= 0))
+    if len(jumped) and len(out_ring):
+        # and the frozen particles beyond the ring that a jumped particle reached
+        from scipy.spatial import cKDTree
+        reach = cKDTree(x[jumped]).query(x[out_ring], distance_upper_bound=prob.kernel.support * h)[0]
+        ring[out_ring[np.isfinite(reach)]] = True
+    full = ring & ~prob.near_perm
     idx = np.flatnonzero(full & (prob.fluid_mask | (prob.wall_mask & (d < dx))))
     gam, grad = _gradient_sums(prob.kernel, x, idx, h, dx, with_sum=True)
     dev = gam / gamma0 - 1.0
@@ -615,17 +816,18 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.92,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1,
-         stall: float = 0.02, window: int = 20, perturb: float = 0.0, seed: int = 0, log=None) -> tuple[ParticleSet, PackReport]:
+         stall: float = 0.02, window: int = 20, dither: bool = True, perturb: float = 0.0, seed: int = 0,
+         log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
     again) and the report. Deterministic for a given ``seed``."""
     t0 = time.perf_counter()
     kern = get_kernel(kernel)
     band = R if band is None else band
-    prob = _Problem(ps, fluid, dx, h, R, band, kern)
+    prob = _Problem(ps, fluid, dx, h, R, band, kern, dither=dither, seed=seed)
     gamma0 = lattice_kernel_sum(kern, h, dx)
-    x0 = prob.x0.copy()
-    x = x0.copy()
+    x0 = prob.ref.copy()
+    x = prob.x0.copy()
     mov = np.flatnonzero(prob.movable)
     assert np.array_equal(mov, np.arange(len(mov)))       # movers first (see _Problem)
     if perturb > 0:
@@ -638,6 +840,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     t_setup = time.perf_counter()
     before = _metrics(prob, x, gamma0, fluid.triangles, shell_tri, mov)
     t_loop = time.perf_counter()
+    prob.apply_dither(x)
     d = prob.bound(x, mov, x0)
     u = np.zeros((len(mov), 3))
     hist = []
@@ -645,7 +848,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     it, phase, released_at, phase_start = 0, "pinned", None, 0
     old = np.empty((len(mov), 3))
     for it in range(1, max_iter + 1):
-        grad = _gradient_sums(kern, x, mov, h, dx)[1]
+        grad = _gradient_sums(kern, x[:prob.n_iter], mov, h, dx)[1]
         g2 = _advance(x, u, grad, d, momentum, alpha * h * h, STEP_CAP * dx, old)
         d = prob.bound(x, mov, x0)
         s2, smax = _settle(x, old, u, prob.fixed, prob.ray)
@@ -668,17 +871,42 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     after = _metrics(prob, x, gamma0, fluid.triangles, shell_tri, mov)
     t_end = time.perf_counter()
     out = ps.take(np.arange(ps.n))
-    out.x[prob.sup] = x[:len(prob.sup)]
+    real = prob.src >= 0
+    out.x[prob.src[real]] = x[real]
     _retag_walls(prob, out, x, mov)
-    rep = PackReport(before, after, len(mov), len(prob.sup), it, converged,
+    _apply_switches(prob, out, x, mov)
+    rep = PackReport(before, after, len(mov), int(real.sum()), it, converged,
                      f"pinned layer until the RMS displacement per iteration < {tol:g} dx, the residual "
                      f"fell < {stall:g} over {window} iterations, or max_iter / 2 (released at {released_at}), "
                      f"then on a spring (pull {pull:g}) until < {tol_released:g} dx or the same residual stall "
                      f"(max_iter {max_iter})",
                      hist, time.perf_counter() - t0,
                      {"setup": t_setup - t0, "iterations": t_after - t_loop,
-                      "metrics": (t_loop - t_setup) + (t_end - t_after)})
+                      "metrics": (t_loop - t_setup) + (t_end - t_after)},
+                     prob.sides)
     return out, rep
+
+
+def _apply_switches(prob: _Problem, ps: ParticleSet, x, mov):
+    """Kind of the particles that switched sides; their phase, mass, density and
+    volume from the nearest mover of their new kind that kept its side (a fluid
+    particle has no wall patch or normal)."""
+    a = np.flatnonzero(prob.switched)
+    to_wall = prob.wall_mask[a]
+    for kind, sel, mask in ((Kind.WALL, to_wall, prob.wall_mask), (Kind.FLUID, ~to_wall, prob.fluid_mask)):
+        if not sel.any():
+            continue
+        src = np.flatnonzero(mask[mov] & ~prob.switched)
+        from scipy.spatial import cKDTree
+        j = prob.src[mov[src[cKDTree(x[mov[src]]).query(x[mov[a[sel]]])[1]]]]
+        idx = prob.src[mov[a[sel]]]
+        ps.kind[idx] = kind
+        for name in ("phase", "m", "rho", "vol"):
+            getattr(ps, name)[idx] = getattr(ps, name)[j]
+        if kind == Kind.FLUID:
+            for name in ("group", "normal"):
+                if name in ps.extra:
+                    ps.extra[name][idx] = 0
 
 
 def _retag_walls(prob: _Problem, ps: ParticleSet, x, mov):
@@ -690,7 +918,7 @@ def _retag_walls(prob: _Problem, ps: ParticleSet, x, mov):
         return
     _, t, c = prob.faces.closest(rows, x[mov[rows]], prob.near)
     ok = t >= 0
-    idx = prob.sup[mov[rows[ok]]]
+    idx = prob.src[mov[rows[ok]]]
     n = c[ok] - ps.x[idx]
     ps.extra["normal"][idx] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     if "group" in ps.extra:

@@ -17,6 +17,9 @@ def add_arguments(p):
                    help="a phase also ends when the residual fell by less than this fraction over "
                         "the last --window iterations (0: off)")
     p.add_argument("--window", type=int, default=20, help="iterations of the --stall rule")
+    p.add_argument("--no-dither", dest="dither", action="store_false",
+                   help="keep the lattice's sides of the surface layer (no error diffusion of the "
+                        "fluid/wall count across the wall surface)")
     p.add_argument("--seed", type=int, default=0)
 
 
@@ -28,7 +31,7 @@ def run(args) -> int:
         (scene.geometry.pack_iterations if scene.geometry is not None else 300)
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
                      max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, stall=args.stall,
-                     window=args.window, seed=args.seed)
+                     window=args.window, dither=args.dither, seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

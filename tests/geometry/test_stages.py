@@ -7,6 +7,7 @@ import pytest
 import trimesh
 
 from pipeline.scene import parse_scene
+from solver.particles import Kind
 
 
 def _scene(path):
@@ -53,6 +54,11 @@ def test_user_stl_pipeline(tmp_path):
     assert a < man["before"]["first_wall_layer"]["surface_dist_minus_half_dx_rms"]
     lat_ps, _ = read_snapshot(tmp_path / "lat" / "particles.h5")
     ps, _ = read_snapshot(tmp_path / "pack" / "packed.h5")
-    assert ps.n == lat_ps.n and np.array_equal(ps.id, lat_ps.id) and np.array_equal(ps.kind, lat_ps.kind)
+    assert ps.n == lat_ps.n and np.array_equal(ps.id, lat_ps.id)
+    # kinds kept, but for the surface layer's dithered sides (fluid <-> wall, in the manifest)
+    changed = ps.kind != lat_ps.kind
+    sd = man["sides"]
+    assert changed.sum() == sd["fluid_to_wall"] + sd["wall_to_fluid"] > 0
+    assert set(np.unique(ps.kind[changed])) | set(np.unique(lat_ps.kind[changed])) == {Kind.FLUID, Kind.WALL}
     assert ps.extra["normal"].shape == (ps.n, 3) and ps.extra["group"].shape == (ps.n,)
     assert json.loads((tmp_path / "pack" / "packed.json").read_text())["converged"] == man["converged"]
