@@ -13,8 +13,9 @@ EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx
 peak = lattice memory + packing extra.
 
 The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --converge-dx
-3.333e-5 --converge-iter 300` measures it directly (28 min, 19.5 GiB peak at 01a247f:
-results/preprocess_paper_dx_20261217_01a247f.json).
+3.333e-5 --converge-iter 300` measures it directly (19 min 18 s, 19.5 GiB peak at f466a75:
+results/preprocess_paper_dx_20261217_f466a75.json; 28 min before the packing's dithered
+layer sides, 01a247f: results/preprocess_paper_dx_20261217_01a247f.json).
 """
 
 from __future__ import annotations
