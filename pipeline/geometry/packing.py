@@ -874,7 +874,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     real = prob.src >= 0
     out.x[prob.src[real]] = x[real]
     _retag_walls(prob, out, x, mov)
-    _apply_switches(prob, out, x, mov)
+    _retag_dithered(prob, out, x, mov)
     rep = PackReport(before, after, len(mov), int(real.sum()), it, converged,
                      f"pinned layer until the RMS displacement per iteration < {tol:g} dx, the residual "
                      f"fell < {stall:g} over {window} iterations, or max_iter / 2 (released at {released_at}), "
@@ -887,8 +887,8 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     return out, rep
 
 
-def _apply_switches(prob: _Problem, ps: ParticleSet, x, mov):
-    """Kind of the particles that switched sides; their phase, mass, density and
+def _retag_dithered(prob: _Problem, ps: ParticleSet, x, mov):
+    """Kind of the particles that changed sides (dithering); their phase, mass, density and
     volume from the nearest mover of their new kind that kept its side (a fluid
     particle has no wall patch or normal)."""
     a = np.flatnonzero(prob.switched)
