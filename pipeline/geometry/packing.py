@@ -21,11 +21,18 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   each iteration and walked without a stored neighbour list) are used.
 * **Who moves.** Fluid closer than ``band`` (default R) to a wall face and wall
   particles closer than R - dx; everything else is frozen (Negi's frozen
-  container; here the interior fluid lattice, the outermost wall layer, every
-  particle within R + 2 dx of a permeable patch, whose markers and buffers stay on
-  the lattice they were built on, and the empty lattice points beyond the shell,
-  added for the packing only). Frozen particles complete every moving particle's
-  kernel support, so no free surface drives the packing.
+  container; here the interior fluid lattice, the outermost wall layer, the markers
+  and buffers of the permeable patches with the wall beside the buffers, beyond the
+  patch's plane, since the inflow copies the buffers upstream and so keeps their
+  lattice, and the empty lattice points beyond the shell, added for the packing
+  only). Frozen particles complete every moving particle's kernel support, so no
+  free surface drives the packing. The movers within R + 2 dx of a patch keep at
+  least half their distance to its plane (they slide along it; they never reach
+  the buffers). Until 2026-12-17 everything within R + 2 dx of a patch was frozen
+  and left out of the metrics: on the tiny nozzle its aliased walls (the inlets sit
+  3 dx before the converging ducts) drove the quiescent start's largest spurious
+  velocities; packed, the liquid's max |u| after 100 steps fell from 7.0e-3 c to
+  2.1e-3 c (gas 1.60e-2 c -> 1.38e-2 c).
 * **Surface layer (Negi & Ramachandran 2021, boundary particles).** The lattice
   points closer than dx to a wall face, on either side (a slab of thickness dx holds
   one layer's worth of lattice points per area, dx^-2), are projected onto the
@@ -67,7 +74,8 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
-  wall face (the jumps above land at dx/2 from every face); its displacement from
+  wall face (the jumps above land at dx/2 from every face and every permeable
+  patch); its displacement from
   its reference point (the lattice point, or where it jumped to) is capped at
   0.75 dx, so a wall particle (reference < R - dx from the surface) stays inside
   the shell (outer surface >= R away). The exact inside tests at the end count
@@ -101,7 +109,9 @@ Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, R
 and mean) in the fluid interior (the frozen fluid within 3h + dx of a mover's
 lattice point, and within 3h of a particle that changed sides: the only interior
 the packing can disturb), in the fluid within R of the wall and in the first wall
-layer;
+layer, each without the particles within R + 2 dx of a permeable patch, which form
+their own group (``near_permeable``: fluid and first wall layer beside the lattice
+buffers);
 zero-order residual h |sum_j V_j grad W_ij|; distance of the first wall and fluid
 layers to the CAD surface relative to dx/2 (``surface_dist_minus_half_dx_rms``,
 all particles; ``..._rms_thick`` without the particles on a medial surface of a
@@ -319,17 +329,28 @@ class _Problem:
         c = c[near]
         # the bounding step only needs faces within 2 dx (steps are <= STEP_CAP dx)
         self.near = 2.0 * dx
+        # distance to the permeable patches: the movers beside them stay on their side of
+        # the patch (``pn``, ``pb`` below), so the markers and buffers behind it keep
+        # their lattice, and the dithered jumps land clear of them
         perm = fluid.submesh(fluid.permeable_groups())
-        near_perm = np.zeros(ps.n, bool)
+        d_perm = np.full(ps.n, np.inf, np.float32)     # (71 M particles at the paper's dx)
+        behind = np.zeros(ps.n, bool)
+        pg = None
         if len(perm.faces):
             pg = TriGrid(perm.triangles, cell=max((R + 2 * dx) / 3, dx), reach=R + 2 * dx)
-            near_perm = closest(pg, ps.x, R + 2 * dx)[1] >= 0
+            dp, tp, cp = closest(pg, ps.x, R + 2 * dx)
+            k = np.flatnonzero(tp >= 0)
+            d_perm[k] = dp[k]
+            behind[k] = np.einsum("ij,ij->i", ps.x[k] - cp[k], perm.face_normals()[tp[k]]) > 0
+            del dp, tp, cp, k
         fl_all, wl_all = ps.kind == Kind.FLUID, ps.kind == Kind.WALL
-        movable = ((fl_all & (d < band)) | (wl_all & (d < R - dx))) & ~near_perm
+        # the wall beside the buffers (beyond a patch's plane) is frozen with them: the
+        # shell there is not R thick around it (the wall faces end at the patch)
+        movable = (fl_all & (d < band)) | (wl_all & (d < R - dx) & ~behind)
         lay = movable[near]
         flip, land, self.sides = np.empty(0, np.int64), np.empty((0, 3)), {}
         if dither:
-            flip, land, self.sides = self._dither(ps, grid, cut, near[lay], t[near[lay]], c[lay], seed)
+            flip, land, self.sides = self._dither(ps, grid, pg, cut, near[lay], t[near[lay]], c[lay], seed)
         del grid, c
         on = np.flatnonzero(ps.kind != Kind.MARKER)
         lat = _LatticeIndex(ps.x[on], dx)
@@ -365,8 +386,11 @@ class _Problem:
         self.d0 = ds
         fl, wl = k == Kind.FLUID, k == Kind.WALL
         self.fluid_mask, self.wall_mask = fl, wl
-        self.near_perm = real & near_perm[s]
         self.side = np.where(fl, -1.0, 1.0)      # along the face normal (out of the fluid)
+        # beside a permeable patch (within R + 2 dx): the metrics' own group, since the
+        # buffers there keep the lattice (the inflow copies them upstream)
+        self.near_perm = real & (np.where(real, d_perm[s], np.inf) < R + 2 * dx)
+        self.behind = real & behind[s]
         self.movable = real & movable[s]
         self.layer = self.movable & (ds < dx)
         self.pull = 1.0
@@ -383,6 +407,18 @@ class _Problem:
         self.switched = np.zeros(n_mov, bool)
         self.ref = self.x0[:n_mov].copy()
         self.ref[self.flip_rows] = land
+        # the movers within R + 2 dx of a permeable patch keep at least half their
+        # reference point's distance from the patch's plane, on their side of it:
+        # pn . x >= pb (pn = 0 elsewhere), so they slide along the patch but never reach it
+        self.pn, self.pb = np.zeros((n_mov, 3)), np.zeros(n_mov)
+        if pg is not None:
+            dp, tp, cp = closest(pg, self.ref, R + 2 * dx)
+            k = np.flatnonzero(tp >= 0)
+            nrm = perm.face_normals()[tp[k]]
+            s0 = np.einsum("ij,ij->i", self.ref[k] - cp[k], nrm)
+            self.pn[k] = np.sign(s0)[:, None] * nrm
+            self.pb[k] = np.einsum("ij,ij->i", self.pn[k], cp[k]) + 0.5 * np.abs(s0)
+        del pg
         # ``bound`` asks for distances up to 2 dx at points within DISP_CAP dx of the
         # reference point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
         # (the lattice points of the jumping particles, for the metrics before, are
@@ -390,7 +426,7 @@ class _Problem:
         mov = np.flatnonzero(self.movable)
         self.faces = _NearFaces(self.walls.triangles, self.ref[mov], (DISP_CAP + 2.25) * dx, dx)
 
-    def _dither(self, ps: ParticleSet, grid: TriGrid, cut: float, a, t, c, seed):
+    def _dither(self, ps: ParticleSet, grid: TriGrid, perm: TriGrid | None, cut: float, a, t, c, seed):
         """Sides of the surface layer by error diffusion (module docstring): the
         fraction phi of each layer particle's lattice cube on the fluid side of its
         closest wall face (exact for a plane) is carried along the particles of each
@@ -399,18 +435,25 @@ class _Problem:
         within one particle. A particle whose side changes will jump to the offset
         dx/2 on its new side, LAND_SHIFT dx from its mirror point along the face (a
         direction drawn from ``seed``); only where both offsets are clean (at dx/2
-        from every face: not in a wall thinner than dx nor in a corner). ``a``: the
-        layer's particles in
-        ``ps``, ``t`` and ``c`` their closest wall face and point. Returns the
-        particles that jump, their landing points and the counts."""
+        from every face: not in a wall thinner than dx nor in a corner) and the
+        landing point at dx/2 from every permeable patch (``perm``: their faces, or
+        None). ``a``: the layer's particles in ``ps``, ``t`` and ``c`` their closest
+        wall face and point. Returns the particles that jump, their landing points
+        and the counts."""
         dx = self.dx
+
+        def clear(p):
+            ok = closest(grid, p, cut)[0] >= 0.5 * dx * (1.0 - 1e-3)
+            if perm is not None:
+                dp, tp, _ = closest(perm, p, dx)
+                ok &= (tp < 0) | (dp >= 0.5 * dx * (1.0 - 1e-3))
+            return ok
+
         nrm = self.wall_normals[t]                         # out of the fluid
         was = ps.kind[a] == Kind.FLUID
         side = np.where(was, -1.0, 1.0)[:, None]
         own, other = c + 0.5 * dx * side * nrm, c - 0.5 * dx * side * nrm
-        clean = np.ones(len(a), bool)
-        for p in (own, other):
-            clean &= closest(grid, p, cut)[0] >= 0.5 * dx * (1.0 - 1e-3)
+        clean = clear(own) & clear(other)
         a, nrm, c, other, was = a[clean], nrm[clean], c[clean], other[clean], was[clean]
         x = ps.x[a]
         s = np.einsum("ij,ij->i", x - c, nrm) / dx         # from the face's plane, + out of the fluid
@@ -430,7 +473,7 @@ class _Problem:
         for sign in (1.0, -1.0):
             todo = np.flatnonzero(np.all(land == other[flip], axis=1))
             q = land[todo] + sign * v[todo]
-            ok = closest(grid, q, cut)[0] >= 0.5 * dx * (1.0 - 1e-3)
+            ok = clear(q)
             land[todo[ok]] = q[ok]
         return a[flip], land, {
             "layer_particles": len(a), "fluid_to_wall": int((flip & was).sum()),
@@ -452,7 +495,8 @@ class _Problem:
         """Surface bounding of the moving particles ``mov`` (the first len(mov) of the
         support): the displacement from the lattice point ``x0`` is capped at DISP_CAP dx,
         the layer is put at offset dx/2 and the others at >= dx/2, both limited to the
-        medial surface (see the module docstring). Returns a lower bound of the
+        medial surface (see the module docstring), and the movers beside a permeable
+        patch are kept on their side of it (:func:`_off_patch`). Returns a lower bound of the
         distance to the wall surface of every moving particle (capped at 2 dx): exact
         for the layer and wherever it was recomputed; elsewhere the last exact distance
         minus the distance moved since, so that particles far from the wall are not
@@ -463,7 +507,7 @@ class _Problem:
             self._dchk, self._xchk = np.zeros(n), x[:n].copy()
         d = np.empty(n)
         f = self.faces
-        _bound_movers(x, x0, self.dx, self.near, self.pull, self.layer, self.side, self.wall_normals,
+        _bound_movers(x, x0, self.pn, self.pb, self.dx, self.near, self.pull, self.layer, self.side, self.wall_normals,
                       f.tri, f.start, f.items, self._dchk, self._xchk, self.thin, d, self.fixed, self.ray)
         return d
 
@@ -477,7 +521,7 @@ def _near_face(tri, start, items, a, p, dmax, c):
 
 
 @nb.njit(cache=True, parallel=True)
-def _bound_movers(x, x0, dx, near, pull, layer, side, normals, tri, start, items, dchk, xchk, thin,
+def _bound_movers(x, x0, pn, pb, dx, near, pull, layer, side, normals, tri, start, items, dchk, xchk, thin,
                   d, fixed, ray):
     """:meth:`_Problem.bound` of every mover a (rows 0..len(d)-1 of x): capped, queried
     where it may be within 0.6 dx or is in the layer, and projected (medial offset
@@ -547,6 +591,32 @@ def _bound_movers(x, x0, dx, near, pull, layer, side, normals, tri, start, items
                 xchk[a, k] = q[k]
             d[a] = s
             dchk[a] = s
+        for a in range(a0, a1):
+            _off_patch(x, x0, pn, pb, dx, a, d)
+
+
+@nb.njit(cache=True, inline="always")
+def _off_patch(x, x0, pn, pb, dx, a, d):
+    """Mover a beside a permeable patch back onto its side, pn[a] . x >= pb[a] (a
+    half-space that holds x0), then its displacement capped at DISP_CAP dx again, along
+    the line to x0 (which stays in the half-space); ``d`` (a lower bound of the wall
+    distance) less the distance moved."""
+    t = pb[a]
+    for k in range(3):
+        t -= pn[a, k] * x[a, k]
+    if t <= 0.0:
+        return
+    m2 = 0.0
+    for k in range(3):
+        y = x[a, k] + t * pn[a, k]
+        m2 += (y - x0[a, k]) ** 2
+    f = min(1.0, DISP_CAP * dx / max(math.sqrt(m2), 1e-300))
+    moved = 0.0
+    for k in range(3):
+        y = x0[a, k] + (x[a, k] + t * pn[a, k] - x0[a, k]) * f
+        moved += (y - x[a, k]) ** 2
+        x[a, k] = y
+    d[a] -= math.sqrt(moved)
 
 
 @nb.njit(cache=True, inline="always")
@@ -777,14 +847,15 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
         from scipy.spatial import cKDTree
         reach = cKDTree(x[jumped]).query(x[out_ring], distance_upper_bound=prob.kernel.support * h)[0]
         ring[out_ring[np.isfinite(reach)]] = True
-    full = ring & ~prob.near_perm
-    idx = np.flatnonzero(full & (prob.fluid_mask | (prob.wall_mask & (d < dx))))
+    idx = np.flatnonzero(ring & (prob.fluid_mask | (prob.wall_mask & (d < dx))))
     gam, grad = _gradient_sums(prob.kernel, x, idx, h, dx, with_sum=True)
     dev = gam / gamma0 - 1.0
     res = h * np.linalg.norm(grad, axis=1)
     di = d[idx]
     fl = prob.fluid_mask[idx]
-    groups = {"interior": fl & (di > R), "near_wall_fluid": fl & (di <= R), "first_wall_layer": ~fl}
+    np_ = prob.near_perm[idx]
+    groups = {"interior": fl & (di > R) & ~np_, "near_wall_fluid": fl & (di <= R) & ~np_,
+              "first_wall_layer": ~fl & ~np_, "near_permeable": np_}
     out = {}
     for name, sel in groups.items():
         if sel.any():
@@ -792,9 +863,10 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
                          "kernel_sum_dev_rms": float(np.sqrt((dev[sel] ** 2).mean())), "kernel_sum_dev_mean": float(dev[sel].mean()),
                          "residual_rms": float(np.sqrt((res[sel] ** 2).mean()))}
     # distance of the first layers to the CAD surface, relative to dx/2
-    m = ~prob.near_perm
-    for name, mask in (("first_wall_layer", prob.wall_mask), ("first_fluid_layer", prob.fluid_mask)):
-        sel = m & mask & (d < dx)
+    far = ~prob.near_perm
+    for name, mask in (("first_wall_layer", prob.wall_mask & far), ("first_fluid_layer", prob.fluid_mask & far),
+                       ("near_permeable", prob.near_perm & ~prob.behind)):
+        sel = mask & (d < dx)
         if sel.any():
             e = (d[sel] - 0.5 * dx) / dx
             thick = ~prob.thin[sel]

@@ -122,15 +122,16 @@ def test_packing_removes_surface_alias_no_escape(packed):
         assert a[layer]["surface_dist_minus_half_dx_rms"] < tol
         assert a[layer]["surface_dist_min"] >= 0.5 - 1e-6
     # the lattice (fluid + wall lattices are one lattice) has the exact kernel sum; the
-    # packed layers on this 10-dx pipe at h = dx (measured max in 137 iterations: 6.7e-3
-    # in the frozen ring, 4.9e-3 near-wall fluid, 6.4e-3 wall layer; targets 5e-3 and
-    # 1e-2 near the wall, validation-data 3.5); without the dithered sides 8.7e-3 /
-    # 9.7e-3 / 3.8e-3 in 210 iterations; the pinned layer alone (phase 1 only) left
-    # 1.2e-2 / 1.7e-2 / 1.1e-2
+    # packed layers on this 10-dx pipe at h = dx (measured max in 128 iterations: 5.8e-3
+    # in the frozen ring, 5.0e-3 near-wall fluid, 5.1e-3 wall layer, 9.1e-3 within R +
+    # 2 dx of the inlet and outlet, beside their lattice buffers; targets 5e-3 and 1e-2
+    # near the wall, validation-data 3.5); with that zone frozen (before 2026-12-17)
+    # 6.7e-3 / 4.9e-3 / 6.4e-3 away from it; without the dithered sides 8.7e-3 / 9.7e-3
+    # / 3.8e-3 in 210 iterations; the pinned layer alone (phase 1 only) left 1.2e-2 /
+    # 1.7e-2 / 1.1e-2
     assert b["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-9
-    assert a["interior"]["kernel_sum_dev_max"] < 1e-2
-    assert a["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-2
-    assert a["first_wall_layer"]["kernel_sum_dev_max"] < 1e-2
+    for g in ("interior", "near_wall_fluid", "first_wall_layer", "near_permeable"):
+        assert a[g]["kernel_sum_dev_max"] < 1e-2, g
     assert a["near_wall_fluid"]["residual_rms"] < 1e-2
 
 
@@ -167,9 +168,8 @@ def test_packing_dithers_the_layer_sides(pipe, packed, lattice):
     assert fl.sum() - fl0.sum() == sd["wall_to_fluid"] - sd["fluid_to_wall"]
     # and the whole fluid volume with it: count x dx^3 against the CAD volume
     v = lattice.volumes["fluid_mesh"]
-    # (measured +0.46 % against the lattice's +0.87 %: the layer within R + 2 dx of the
-    # inlet and outlet, half of this short pipe's, is frozen and keeps its count)
-    assert abs(fl.sum() * DX**3 / v - 1) < abs(lattice.volumes["fluid_lattice"] / v - 1)
+    # (measured +0.044 % against the lattice's +0.87 %)
+    assert abs(fl.sum() * DX**3 / v - 1) < 0.2 * abs(lattice.volumes["fluid_lattice"] / v - 1)
     # new fluid particles take the phase and mass of their region; new wall particles
     # a wall patch and a unit normal into the fluid
     new_f, new_w = fl & ~fl0, ~fl & fl0 & (out.kind == Kind.WALL)
@@ -182,6 +182,32 @@ def test_packing_dithers_the_layer_sides(pipe, packed, lattice):
     from scipy.spatial import cKDTree
     moved = np.linalg.norm(out.x - lat.x, axis=1) > 0
     assert cKDTree(out.x).query(out.x[moved], k=2)[0][:, 1].min() > 0.3 * DX
+
+
+def test_packing_beside_permeable_patches(pipe, packed, lattice):
+    # the fluid and wall up to the inlet and outlet are packed too, but stay on their
+    # side of the patch planes (z = 0 and 2 mm), at >= half their lattice distance (or
+    # of their landing point's, >= dx/2, for those that changed sides); the markers, the
+    # buffers and the wall beside the buffers (beyond the planes) keep the lattice,
+    # since the inflow copies the buffers upstream
+    out, rep = packed
+    lat = lattice.particles
+    z0, z = lat.x[:, 2], out.x[:, 2]
+    moved = np.linalg.norm(out.x - lat.x, axis=1) > 0
+    inside = (z0 > 0) & (z0 < 2e-3)
+    for kind in (Kind.FLUID, Kind.WALL):
+        near = inside & (out.kind == kind) & (np.minimum(z0, 2e-3 - z0) < DX)
+        assert moved[near].sum() > 0.5 * near.sum(), kind
+    gap0, gap = np.minimum(z0, 2e-3 - z0), np.minimum(z, 2e-3 - z)
+    kept = inside & (out.kind == lat.kind)
+    assert np.all(gap[kept] >= 0.5 * gap0[kept] - 1e-12)
+    assert np.all(gap[inside] >= 0.25 * DX - 1e-12)
+    assert not moved[~inside].any()
+    assert np.array_equal(out.kind[~inside], lat.kind[~inside])
+    # that zone's own quality group: its layers off the staircase as the rest
+    b, a = rep.before["near_permeable"], rep.after["near_permeable"]
+    assert b["surface_dist_minus_half_dx_rms"] > 0.2 > 2 * a["surface_dist_minus_half_dx_rms"]
+    assert a["surface_dist_min"] >= 0.5 - 1e-6
 
 
 def test_packing_wall_normals_follow_moved_particles(packed, lattice):
