@@ -389,7 +389,7 @@ class _Problem:
         self.side = np.where(fl, -1.0, 1.0)      # along the face normal (out of the fluid)
         # beside a permeable patch (within R + 2 dx): the metrics' own group, since the
         # buffers there keep the lattice (the inflow copies them upstream)
-        self.near_perm = real & (np.where(real, d_perm[s], np.inf) < R + 2 * dx)
+        self.near_perm = real & (d_perm[s] < R + 2 * dx)
         self.behind = real & behind[s]
         self.movable = real & movable[s]
         self.layer = self.movable & (ds < dx)
@@ -853,9 +853,9 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
     res = h * np.linalg.norm(grad, axis=1)
     di = d[idx]
     fl = prob.fluid_mask[idx]
-    np_ = prob.near_perm[idx]
-    groups = {"interior": fl & (di > R) & ~np_, "near_wall_fluid": fl & (di <= R) & ~np_,
-              "first_wall_layer": ~fl & ~np_, "near_permeable": np_}
+    beside = prob.near_perm[idx]
+    groups = {"interior": fl & (di > R) & ~beside, "near_wall_fluid": fl & (di <= R) & ~beside,
+              "first_wall_layer": ~fl & ~beside, "near_permeable": beside}
     out = {}
     for name, sel in groups.items():
         if sel.any():
