@@ -89,6 +89,30 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   near-wall fluid kept a kernel-sum spread of 2.0e-2 (max) and the interior ring
   8.1e-3; released with pull 0.1, 7.6e-3 and 6.1e-3, at a surface distance of
   0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3 and 0.05 dx).
+* **Floor of the released layer** (``floor``, in units of dx/2; 1 = the offset
+  itself, the default). A first layer holds the particle count its slab of the
+  lattice gave it after the sides are dithered, by area 0.5-1.5 layers (on a facet
+  near a lattice plane, where a lattice plane lies on the face, half of it changes
+  sides); a layer of areal density s spreads the volume evenly only at the offset
+  s dx / 2, so one held at dx/2 is pressed against the next layer. Traced on the
+  paper geometry at 50 um: the cavity cylinder's wall layer at +9.2e-3 (mean) on
+  the facets within 3 deg of a lattice plane, +2.5e-3 to +4.3e-3 elsewhere; on the
+  tiny nozzle the 2-dx walls' (fluid on both faces) at +8.8e-3, the thicker walls'
+  at +7e-4. With ``floor`` < 1 a released particle is left where it is between
+  floor dx/2 and dx/2 (pushed out only below the floor), so the layer finds its
+  offset. Tiny nozzle (default pull 0.1 / floor 0.5 pull 0.03 / floor 0.5 pull 0):
+  kernel-sum max interior 5.9e-3 / 5.4e-3 / 4.4e-3, near wall 3.9e-3 / 4.7e-3 /
+  2.8e-3, wall layer 1.8e-2 / 4.0e-3 / 4.7e-3, near a patch 4.5e-2 / 1.0e-2 / 1.2e-2;
+  surface distance (wall layer RMS) 0.016 / 0.049 / 0.085 dx; 159 / 215 / 263
+  iterations; after 100 quiescent steps gas 1.38e-2 / 1.02e-2 / 9.2e-3 c (max),
+  liquid 2.1e-3 / 3.2e-3 / 6.3e-3 c. Paper geometry at 0.1 mm (default / floor 0.5
+  pull 0.03): 175 / 188 iterations; max (RMS) interior 9.6e-3 (1.07e-3) / 7.5e-3
+  (9.5e-4), near wall 1.04e-2 (1.74e-3) / 5.9e-3 (1.37e-3), wall layer 1.13e-2
+  (3.5e-3) / 1.36e-2 (2.8e-3), near a patch 1.0e-2 / 7.0e-3; surface distance 0.043
+  / 0.058 dx (wall layer), 0.042 / 0.048 (fluid layer); no escapes. Not the
+  default: the liquid's quiescent start and the wall layer's largest sums are
+  worse, and the paper's dx (+35 % iterations on the tiny nozzle would pass its
+  30 min budget) is not measured with it yet.
 * **When a phase ends.** When the RMS displacement of the movers in one iteration,
   after projection, is below ``tol`` dx (pinned; ``tol_released`` released), or when
   the residual h |grad Gamma| (RMS) fell by less than the fraction ``stall`` over the
@@ -394,6 +418,7 @@ class _Problem:
         self.movable = real & movable[s]
         self.layer = self.movable & (ds < dx)
         self.pull = 1.0
+        self.floor = 1.0
         self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
         n_mov = int(self.movable.sum())
@@ -494,8 +519,9 @@ class _Problem:
     def bound(self, x, mov, x0):
         """Surface bounding of the moving particles ``mov`` (the first len(mov) of the
         support): the displacement from the lattice point ``x0`` is capped at DISP_CAP dx,
-        the layer is put at offset dx/2 and the others at >= dx/2, both limited to the
-        medial surface (see the module docstring), and the movers beside a permeable
+        the layer is put at offset dx/2 and the others at >= dx/2 (released: the layer
+        on its spring, everything at >= floor dx/2), both limited to the medial surface
+        (see the module docstring), and the movers beside a permeable
         patch are kept on their side of it (:func:`_off_patch`). Returns a lower bound of the
         distance to the wall surface of every moving particle (capped at 2 dx): exact
         for the layer and wherever it was recomputed; elsewhere the last exact distance
@@ -507,7 +533,7 @@ class _Problem:
             self._dchk, self._xchk = np.zeros(n), x[:n].copy()
         d = np.empty(n)
         f = self.faces
-        _bound_movers(x, x0, self.pn, self.pb, self.dx, self.near, self.pull, self.layer, self.side, self.wall_normals,
+        _bound_movers(x, x0, self.pn, self.pb, self.dx, self.near, self.pull, self.floor, self.layer, self.side, self.wall_normals,
                       f.tri, f.start, f.items, self._dchk, self._xchk, self.thin, d, self.fixed, self.ray)
         return d
 
@@ -521,7 +547,7 @@ def _near_face(tri, start, items, a, p, dmax, c):
 
 
 @nb.njit(cache=True, parallel=True)
-def _bound_movers(x, x0, pn, pb, dx, near, pull, layer, side, normals, tri, start, items, dchk, xchk, thin,
+def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tri, start, items, dchk, xchk, thin,
                   d, fixed, ray):
     """:meth:`_Problem.bound` of every mover a (rows 0..len(d)-1 of x): capped, queried
     where it may be within 0.6 dx or is in the layer, and projected (medial offset
@@ -554,15 +580,18 @@ def _bound_movers(x, x0, pn, pb, dx, near, pull, layer, side, normals, tri, star
             d[a] = dr
             dchk[a] = dr
             xchk[a] = p
-            if t < 0 or not (layer[a] or dr < 0.5 * dx):
+            lowest = 0.5 * dx * (floor if pull < 1.0 else 1.0)
+            if t < 0 or not (layer[a] or dr < lowest):
                 continue
+            if pull < 1.0 and lowest <= dr < 0.5 * dx:
+                continue             # released: free between the floor and the offset
             if dr < 1e-9 * dx:           # on the surface (round-off): the face normal, own side
                 for k in range(3):
                     u[k] = normals[t, k] * side[a]
             else:
                 for k in range(3):
                     u[k] = (p[k] - c[k]) / dr
-            s = 0.5 * dx
+            s = lowest if dr < lowest else 0.5 * dx
             for k in range(3):
                 q[k] = c[k] + s * u[k]
             medial = _near_face(tri, start, items, a, q, near, w)[0] < s * (1.0 - 1e-7)
@@ -887,7 +916,7 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
 
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.92,
-         max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1,
+         max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, floor: float = 1.0,
          stall: float = 0.02, window: int = 20, dither: bool = True, perturb: float = 0.0, seed: int = 0,
          log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
@@ -936,6 +965,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
             # the staircase is gone: release the layer (see the module docstring)
             phase, released_at, phase_start = "released", it, it
             prob.pull = pull
+            prob.floor = floor
         elif phase == "released" and (move < tol_released or stalled):
             converged = True
             break
@@ -950,7 +980,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     rep = PackReport(before, after, len(mov), int(real.sum()), it, converged,
                      f"pinned layer until the RMS displacement per iteration < {tol:g} dx, the residual "
                      f"fell < {stall:g} over {window} iterations, or max_iter / 2 (released at {released_at}), "
-                     f"then on a spring (pull {pull:g}) until < {tol_released:g} dx or the same residual stall "
+                     f"then on a spring (pull {pull:g}, floor {floor:g} dx/2) until < {tol_released:g} dx or the same residual stall "
                      f"(max_iter {max_iter})",
                      hist, time.perf_counter() - t0,
                      {"setup": t_setup - t0, "iterations": t_after - t_loop,

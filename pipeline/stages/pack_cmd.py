@@ -17,6 +17,12 @@ def add_arguments(p):
                    help="a phase also ends when the residual fell by less than this fraction over "
                         "the last --window iterations (0: off)")
     p.add_argument("--window", type=int, default=20, help="iterations of the --stall rule")
+    p.add_argument("--pull", type=float, default=0.1,
+                   help="released surface layer: fraction of the way pulled back to its offset dx/2 "
+                        "per iteration (a spring; 1 keeps it pinned)")
+    p.add_argument("--floor", type=float, default=1.0,
+                   help="released surface layer: lowest distance to the wall surface, in units of dx/2; "
+                        "below 1 the layer may settle nearer than dx/2 (see pipeline.geometry.packing)")
     p.add_argument("--no-dither", dest="dither", action="store_false",
                    help="keep the lattice's sides of the surface layer (no error diffusion of the "
                         "fluid/wall count across the wall surface)")
@@ -31,7 +37,7 @@ def run(args) -> int:
         (scene.geometry.pack_iterations if scene.geometry is not None else 300)
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
                      max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, stall=args.stall,
-                     window=args.window, dither=args.dither, seed=args.seed)
+                     window=args.window, pull=args.pull, floor=args.floor, dither=args.dither, seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

@@ -210,6 +210,25 @@ def test_packing_beside_permeable_patches(pipe, packed, lattice):
     assert a["surface_dist_min"] >= 0.5 - 1e-6
 
 
+def test_packing_released_layer_floor(pipe, shell, lattice, packed):
+    # floor 0.5: the released layers free between dx/4 and dx/2 from the surface, so a
+    # layer holding more or less than one layer's worth of particles per area settles
+    # at its own offset (module docstring). Measured on this pipe (default in
+    # brackets): 130 iterations (128), kernel-sum max interior 3.6e-3 (5.8e-3), near
+    # wall 2.3e-3 (5.0e-3), wall layer 6.2e-3 (5.1e-3), beside the patches 8.2e-3
+    # (9.1e-3); the wall layer 0.044 dx RMS from its offset (0.031)
+    _, rep = _pack(pipe, shell, lattice, max_iter=600, floor=0.5, pull=0.03)
+    a, d = rep.after, packed[1].after
+    assert rep.converged and a["escaped"] == {"fluid": 0, "wall": 0}
+    for g in ("interior", "near_wall_fluid"):
+        assert a[g]["kernel_sum_dev_max"] < 0.8 * d[g]["kernel_sum_dev_max"], g
+    for g in ("interior", "near_wall_fluid", "first_wall_layer", "near_permeable"):
+        assert a[g]["kernel_sum_dev_max"] < 1e-2, g
+    for layer in ("first_wall_layer", "first_fluid_layer"):
+        assert a[layer]["surface_dist_min"] >= 0.25 - 1e-6
+        assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.1
+
+
 def test_packing_wall_normals_follow_moved_particles(packed, lattice):
     out, _ = packed
     w = out.kind == Kind.WALL
