@@ -96,9 +96,9 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   sides); a layer of areal density s spreads the volume evenly only at the offset
   s dx / 2, so one held at dx/2 is pressed against the next layer. Traced on the
   paper geometry at 50 um: the cavity cylinder's wall layer at +9.2e-3 (mean) on
-  the facets within 3 deg of a lattice plane, +2.5e-3 to +4.3e-3 elsewhere; on the
-  tiny nozzle the 2-dx walls' (fluid on both faces) at +8.8e-3, the thicker walls'
-  at +7e-4. With ``floor`` < 1 a released particle is left where it is between
+  the facets within 3 deg of a lattice plane, +5.4e-3 at 3-6 deg, +2.5e-3 to +4.3e-3
+  beyond; on the tiny nozzle the 2-dx walls' (fluid on both faces) at +8.8e-3, the
+  thicker walls' at +7e-4. With ``floor`` < 1 a released particle is left where it is between
   floor dx/2 and dx/2 (pushed out only below the floor), so the layer finds its
   offset. Tiny nozzle (default pull 0.1 / floor 0.5 pull 0.03 / floor 0.5 pull 0):
   kernel-sum max interior 5.9e-3 / 5.4e-3 / 4.4e-3, near wall 3.9e-3 / 4.7e-3 /
