@@ -32,7 +32,7 @@ from pathlib import Path
 PAPER_DX = 33.33e-6
 
 
-def one(dx: float, pack_iter: int, work: Path) -> dict:
+def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0) -> dict:
     from pipeline.geometry.cad import build_nozzle
     from pipeline.geometry.lattice import PhaseSpec, build_lattice
     from pipeline.geometry.offset import build_shell
@@ -40,7 +40,7 @@ def one(dx: float, pack_iter: int, work: Path) -> dict:
     from pipeline.geometry.patches import read_patched_stl
     from pipeline.geometry.repair import repair
     from pipeline.geometry.schema import Nozzle
-    out = {"dx": dx}
+    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor}
     t = time.perf_counter()
     build_nozzle(Nozzle(), work, mesh_size=1e-3, mesh_curvature=16)
     out["geometry_s"] = time.perf_counter() - t
@@ -60,7 +60,7 @@ def one(dx: float, pack_iter: int, work: Path) -> dict:
     out["rss_after_lattice_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     if pack_iter > 0:
         t = time.perf_counter()
-        _, rep = pack(res.particles, mesh, sv[sf], dx=dx, h=dx, R=R, max_iter=pack_iter)
+        _, rep = pack(res.particles, mesh, sv[sf], dx=dx, h=dx, R=R, max_iter=pack_iter, pull=pull, floor=floor)
         out["pack_s"] = time.perf_counter() - t
         out["pack_iterations"] = rep.iterations
         out["pack_n_moving"] = rep.n_moving
@@ -118,17 +118,20 @@ def main():
                    help="run this dx to convergence (--converge-iter at most): its iteration count "
                         "is the one extrapolated")
     p.add_argument("--converge-iter", type=int, default=400)
+    p.add_argument("--pull", type=float, default=0.1, help="the packing's pull (pack's ``pull``)")
+    p.add_argument("--floor", type=float, default=1.0, help="the packing's floor (pack's ``floor``)")
     p.add_argument("--out", default="preprocess_scale.json")
     p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.one is not None:
         with tempfile.TemporaryDirectory() as d:
-            print(json.dumps(one(a.one, a.pack_iter, Path(d)), default=float))
+            print(json.dumps(one(a.one, a.pack_iter, Path(d), a.pull, a.floor), default=float))
         return
     runs = []
     for dx in a.dx:
         iters = a.converge_iter if dx == a.converge_dx else a.pack_iter
-        res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(iters)],
+        res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(iters),
+                              "--pull", str(a.pull), "--floor", str(a.floor)],
                              capture_output=True, text=True, check=True)
         runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
         print(f"dx {dx:g}: {runs[-1]['counts']['total']} particles, lattice {runs[-1]['lattice_s']:.1f} s, "

@@ -113,6 +113,19 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   default: the liquid's quiescent start and the wall layer's largest sums are
   worse, and the paper's dx (+35 % iterations on the tiny nozzle would pass its
   30 min budget) is not measured with it yet.
+  Tried and dropped (2026-12-21): each layer particle's offset set to s dx/2, s its
+  side's share of the surface sheet (kernel-weighted along the face, times the
+  sheet's two layers per area), recomputed every iteration as the particles slide.
+  Tiny nozzle: wall layer max 1.8e-2 -> 9.3e-3 (RMS 7.0e-3 -> 3.6e-3), near wall
+  3.9e-3 -> 6.7e-3, 215 iterations, the quiescent start unchanged (gas 1.36e-2 c,
+  liquid 2.06e-3 c); set once after the dithering, 2.5e-2 in the wall layer. Paper
+  geometry at 0.1 mm: interior / near wall / wall layer max 1.58e-2 / 1.94e-2 /
+  3.48e-2 (default 9.6e-3 / 1.04e-2 / 1.13e-2); with the sheet's thickness measured
+  up to the medial surface, 1.34e-2 / 2.33e-2 / 1.70e-2, the worst on the 1-dx wall
+  at r = 3.13 mm where neighbouring layer particles held offsets from 0.25 to 0.6 dx;
+  applied only where the sheet is whole (wall and gap >= 2 dx), the tiny nozzle's
+  wall layer went to 2.1e-2. Offsets that differ between neighbours roughen the
+  layer, and that costs more than the density mismatch they remove.
 * **When a phase ends.** When the RMS displacement of the movers in one iteration,
   after projection, is below ``tol`` dx (pinned; ``tol_released`` released), or when
   the residual h |grad Gamma| (RMS) fell by less than the fraction ``stall`` over the
