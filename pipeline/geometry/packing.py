@@ -111,8 +111,11 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   (3.5e-3) / 1.36e-2 (2.8e-3), near a patch 1.0e-2 / 7.0e-3; surface distance 0.043
   / 0.058 dx (wall layer), 0.042 / 0.048 (fluid layer); no escapes. Not the
   default: the liquid's quiescent start and the wall layer's largest sums are
-  worse, and the paper's dx (+35 % iterations on the tiny nozzle would pass its
-  30 min budget) is not measured with it yet.
+  worse. At the paper's dx (2026-12-21,
+  benchmarks/results/preprocess_paper_dx_20261221_e2261b3_floor.json): 160
+  iterations (default 151), max / RMS near wall 4.07e-2 / 1.97e-3 -> 3.33e-2 /
+  1.62e-3, wall layer 5.18e-2 / 5.83e-3 -> 4.06e-2 / 4.70e-3, but the ring's max
+  1.51e-2 -> 2.25e-2, surface distance 0.036 -> 0.051 dx (wall layer), no escapes.
   Tried and dropped (2026-12-21): each layer particle's offset set to s dx/2, s its
   side's share of the surface sheet (kernel-weighted along the face, times the
   sheet's two layers per area), recomputed every iteration as the particles slide.
