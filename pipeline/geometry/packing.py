@@ -120,8 +120,9 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   side's share of the surface sheet (kernel-weighted along the face, times the
   sheet's two layers per area), recomputed every iteration as the particles slide.
   Tiny nozzle: wall layer max 1.8e-2 -> 9.3e-3 (RMS 7.0e-3 -> 3.6e-3), near wall
-  3.9e-3 -> 6.7e-3, 215 iterations, the quiescent start unchanged (gas 1.36e-2 c,
-  liquid 2.06e-3 c); set once after the dithering, 2.5e-2 in the wall layer. Paper
+  3.9e-3 -> 6.7e-3, 215 iterations, the quiescent start's max unchanged (gas
+  1.36e-2 c, liquid 2.06e-3 c; liquid RMS 5.1e-4 -> 6.7e-4 c); set once after the
+  dithering, 2.5e-2 in the wall layer. Paper
   geometry at 0.1 mm: interior / near wall / wall layer max 1.58e-2 / 1.94e-2 /
   3.48e-2 (default 9.6e-3 / 1.04e-2 / 1.13e-2); with the sheet's thickness measured
   up to the medial surface, 1.34e-2 / 2.33e-2 / 1.70e-2, the worst on the 1-dx wall
