@@ -72,6 +72,7 @@ def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float =
         out["pack_extra_GiB"] = max(out["rss_after_pack_GiB"] - out["rss_after_lattice_GiB"], 0.0)
         out["pack_before"], out["pack_after"] = rep.before, rep.after
         out["pack_sides"] = rep.sides
+        out["pack_n_thin_wall_layer"] = rep.n_thin_wall_layer
     out["peak_rss_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     return out
 

@@ -194,6 +194,8 @@ from .patches import PatchedMesh
 STEP_CAP = 0.05
 #: largest displacement from the lattice point, in dx (keeps wall particles in the shell)
 DISP_CAP = 0.75
+#: a wall thinner than this (dx) has its layers on both faces within one kernel support
+THIN_WALL = 2.5
 #: a particle that changes sides lands this far (dx) from the mirror point, along the face
 LAND_SHIFT = 0.35
 
@@ -345,6 +347,9 @@ class PackReport:
     #: surface each way, the fluid count minus the fluid volume / dx^3 of the layer
     #: before and after
     sides: dict = field(default_factory=dict)
+    #: surface-layer particles (both sides) at walls thinner than THIN_WALL dx, released
+    #: with ``pull_thin`` and ``floor_thin``
+    n_thin_wall_layer: int = 0
 
 
 class _Problem:
@@ -434,8 +439,6 @@ class _Problem:
         self.behind = real & behind[s]
         self.movable = real & movable[s]
         self.layer = self.movable & (ds < dx)
-        self.pull = 1.0
-        self.floor = 1.0
         self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
         n_mov = int(self.movable.sum())
@@ -467,6 +470,8 @@ class _Problem:
         # within 0.87 dx of a face that is within dx/2 of the reference point)
         mov = np.flatnonzero(self.movable)
         self.faces = _NearFaces(self.walls.triangles, self.ref[mov], (DISP_CAP + 2.25) * dx, dx)
+        self.floor, self.pull = np.ones(n_mov), np.ones(n_mov)
+        self.thin_wall = self._thin_walls(n_mov)
 
     def _dither(self, ps: ParticleSet, grid: TriGrid, perm: TriGrid | None, cut: float, a, t, c, seed):
         """Sides of the surface layer by error diffusion (module docstring): the
@@ -533,6 +538,22 @@ class _Problem:
             m[j] ^= True
         self.side[j] *= -1.0
 
+    def _thin_walls(self, n_mov):
+        """The layer movers (either side) at a wall thinner than THIN_WALL dx: the medial
+        test of :func:`_bound_movers` at THIN_WALL dx / 2 into the wall from the closest
+        surface point, along the face normal."""
+        out = np.zeros(n_mov, bool)
+        rows = np.flatnonzero(self.layer[:n_mov])
+        if not len(rows):
+            return out
+        d, t, c = self.faces.closest(rows, self.ref[rows], 2.0 * self.dx)
+        ok = t >= 0
+        u = self.wall_normals[np.maximum(t, 0)]
+        s = 0.5 * THIN_WALL * self.dx
+        dq = self.faces.closest(rows, c + s * u, s)[0]
+        out[rows] = ok & (dq < s * (1.0 - 1e-7))
+        return out
+
     def bound(self, x, mov, x0):
         """Surface bounding of the moving particles ``mov`` (the first len(mov) of the
         support): the displacement from the lattice point ``x0`` is capped at DISP_CAP dx,
@@ -597,10 +618,10 @@ def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tr
             d[a] = dr
             dchk[a] = dr
             xchk[a] = p
-            lowest = 0.5 * dx * (floor if pull < 1.0 else 1.0)
+            lowest = 0.5 * dx * (floor[a] if pull[a] < 1.0 else 1.0)
             if t < 0 or not (layer[a] or dr < lowest):
                 continue
-            if pull < 1.0 and lowest <= dr < 0.5 * dx:
+            if pull[a] < 1.0 and lowest <= dr < 0.5 * dx:
                 continue             # released: free between the floor and the offset
             if dr < 1e-9 * dx:           # on the surface (round-off): the face normal, own side
                 for k in range(3):
@@ -623,10 +644,10 @@ def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tr
                     else:
                         hi = mid
                 s, medial = _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w)
-            elif pull < 1.0 and dr > s and layer[a]:
+            elif pull[a] < 1.0 and dr > s and layer[a]:
                 # released layer: pulled the fraction ``pull`` of the way back to its offset
                 # (a spring; pinned is pull = 1), pushed all the way where nearer than it
-                s = dr + pull * (s - dr)
+                s = dr + pull[a] * (s - dr)
                 for k in range(3):
                     q[k] = c[k] + s * u[k]
             thin[a] = medial
@@ -934,6 +955,7 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
 def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: float, h: float, R: float,
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.92,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, floor: float = 1.0,
+         floor_thin: float = 0.5, pull_thin: float = 0.0,
          stall: float = 0.02, window: int = 20, dither: bool = True, perturb: float = 0.0, seed: int = 0,
          log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
@@ -981,8 +1003,10 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         if phase == "pinned" and (move < tol or stalled or it >= max_iter // 2):
             # the staircase is gone: release the layer (see the module docstring)
             phase, released_at, phase_start = "released", it, it
-            prob.pull = pull
-            prob.floor = floor
+            # (pull = 1 keeps every layer pinned, at thin walls too)
+            thin = prob.thin_wall & (pull < 1.0)
+            prob.pull = np.where(thin, pull_thin, pull)
+            prob.floor = np.where(thin, floor_thin, floor)
         elif phase == "released" and (move < tol_released or stalled):
             converged = True
             break
@@ -997,12 +1021,13 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     rep = PackReport(before, after, len(mov), int(real.sum()), it, converged,
                      f"pinned layer until the RMS displacement per iteration < {tol:g} dx, the residual "
                      f"fell < {stall:g} over {window} iterations, or max_iter / 2 (released at {released_at}), "
-                     f"then on a spring (pull {pull:g}, floor {floor:g} dx/2) until < {tol_released:g} dx or the same residual stall "
+                     f"then on a spring (pull {pull:g}, floor {floor:g} dx/2; at walls thinner than {THIN_WALL:g} dx pull {pull_thin:g}, "
+                     f"floor {floor_thin:g} dx/2) until < {tol_released:g} dx or the same residual stall "
                      f"(max_iter {max_iter})",
                      hist, time.perf_counter() - t0,
                      {"setup": t_setup - t0, "iterations": t_after - t_loop,
                       "metrics": (t_loop - t_setup) + (t_end - t_after)},
-                     prob.sides)
+                     prob.sides, int(prob.thin_wall.sum()))
     return out, rep
 
 

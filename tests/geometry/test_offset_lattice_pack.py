@@ -229,6 +229,33 @@ def test_packing_released_layer_floor(pipe, shell, lattice, packed):
         assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.1
 
 
+def test_packing_thin_wall_layers_settle(coax):
+    # a tube wall 1.8 dx thick with fluid on both faces (core r < 0.8 mm, annulus 0.98 -
+    # 1.5 mm): its lattice holds 1.8 layers per area, two layers at dx/2 from their faces
+    # are 0.8 dx apart and their kernel sums high. The layers on both faces of a wall
+    # thinner than 2.5 dx are released free (pull_thin 0) down to dx/4 (floor_thin 0.5).
+    # Measured (held on the spring like the others, floor_thin 1, pull_thin 0.1): 154
+    # (116) iterations, kernel-sum max interior 5.2e-3 (1.5e-2), near wall 7.2e-3
+    # (1.7e-2), wall layer 8.1e-3 (3.8e-2), beside the patches 9.7e-3 (3.9e-2); the
+    # layers 0.075 dx RMS from dx/2 (0.028): a 1.8-dx wall's two layers spread the
+    # volume evenly at 0.45 dx
+    from pipeline.geometry.packing import pack
+    mesh = coax
+    (sv, sf), _, _ = build_shell(mesh, R)
+    lat = build_lattice(mesh, sv[sf], DX, R, PhaseSpec(0, [], [1.0]))
+    reps = [pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **kw)[1]
+            for kw in ({}, {"floor_thin": 1.0, "pull_thin": 0.1})]
+    a, held = reps[0].after, reps[1].after
+    assert reps[0].converged and a["escaped"] == {"fluid": 0, "wall": 0}
+    assert reps[0].n_thin_wall_layer > 0
+    for g in ("interior", "near_wall_fluid", "first_wall_layer", "near_permeable"):
+        assert a[g]["kernel_sum_dev_max"] < 0.5 * held[g]["kernel_sum_dev_max"], g
+    assert a["first_wall_layer"]["kernel_sum_dev_max"] < 1e-2
+    for layer in ("first_wall_layer", "first_fluid_layer"):
+        assert a[layer]["surface_dist_min"] >= 0.25 - 1e-6
+        assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.1
+
+
 def test_packing_wall_normals_follow_moved_particles(packed, lattice):
     out, _ = packed
     w = out.kind == Kind.WALL
