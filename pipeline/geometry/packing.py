@@ -130,6 +130,32 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   applied only where the sheet is whole (wall and gap >= 2 dx), the tiny nozzle's
   wall layer went to 2.1e-2. Offsets that differ between neighbours roughen the
   layer, and that costs more than the density mismatch they remove.
+* **Thin walls** (``floor_thin``, ``pull_thin``). A wall thinner than THIN_WALL = 2.5 dx
+  has the surface layers of both its faces within one support, and its lattice holds
+  t / dx layers per area for a thickness t: on the tiny nozzle the slanted 2-dx-radial
+  walls are 1.79 dx thick, and their two layers held at dx/2 from their faces are 0.79
+  dx apart. There the wall layer's kernel sum was +9.0e-3 (mean; max 1.9e-2), at the
+  thicker walls +7e-4 (max 3.5e-3). So once released, the layers on both faces of such
+  a wall (found by the medial test at 1.25 dx into the wall along the face normal) are
+  free (pull_thin 0) between dx/4 (floor_thin 0.5) and their medial surface: they
+  settle at 0.474 dx (mean, 5-95 %: 0.39-0.52) on the tiny nozzle, the fluid layers
+  beside them at 0.509 (0.42-0.55). Tiny nozzle (held on the spring like the others
+  / released free): kernel-sum max (RMS) interior 5.9e-3 (9.5e-4) / 5.0e-3 (6.2e-4),
+  near wall 3.9e-3 (1.1e-3) / 4.3e-3 (1.2e-3), wall layer 1.8e-2 (7.0e-3) / 3.8e-3
+  (1.4e-3), beside the patches 4.5e-2 (4.8e-3) / 6.6e-3 (1.4e-3), in 159 / 199
+  iterations; surface distance 0.016 / 0.042 dx (wall layer), 0.044 / 0.057 (fluid
+  layer); after 100 quiescent steps gas max (RMS) 1.38e-2 (3.1e-3) / 1.05e-2 (2.7e-3)
+  c, but liquid 2.1e-3 (5.1e-4) / 3.2e-3 (1.07e-3) c: the liquid duct, between two
+  thin walls, is packed through and its kernel sums are +1e-3 to +2.4e-3 (mean)
+  where they were about 0. With floor_thin 0.5 on a spring instead: pull_thin 0.1,
+  wall layer 5.7e-3, beside the patches 2.3e-2, liquid 4.5e-3 c (the wall layers
+  alone released: 6.0e-3, 2.4e-2, 4.7e-3 c); pull_thin 0.03, 4.5e-3, 1.3e-2, 4.0e-3
+  c. Paper geometry at 0.1 mm (every wall 1 dx thick):
+  175 iterations either way, interior 9.6e-3 -> 7.9e-3 (RMS 1.07e-3 -> 9.8e-4), near
+  wall 1.04e-2 -> 7.5e-3, wall layer 1.13e-2 -> 1.13e-2 (RMS 3.5e-3 -> 3.2e-3),
+  beside the patches 1.02e-2 -> 7.3e-3, surface distance 0.043 -> 0.046 dx (wall
+  layer), 0.042 -> 0.047 (fluid layer), no escapes. The paper's walls are 3 dx thick
+  at its dx, so there only the layers at the lip tips and corners qualify.
 * **When a phase ends.** When the RMS displacement of the movers in one iteration,
   after projection, is below ``tol`` dx (pinned; ``tol_released`` released), or when
   the residual h |grad Gamma| (RMS) fell by less than the fraction ``stall`` over the
