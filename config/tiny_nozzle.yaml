@@ -83,7 +83,7 @@ geometry:
   gas_phase: gas
   liquid_phase: liquid
   mesh_size: 0.4 mm
-  pack_iterations: 400    # [chosen default 300]: converges in ~160 (pinned to ~135, then released; residual stall), ~22 s
+  pack_iterations: 400    # [chosen default 300]: converges in ~200 (pinned, then released; residual stall)
   nozzle:
     stage1_r_in: 0.3 mm
     stage1_r_out: 0.8 mm
