@@ -19,14 +19,25 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   is the SPHinXsys relaxation step dr = -alpha h^2 grad Gamma. The solver's kernel
   (``solver.kernels``) and cell list (``solver.neighbours.SortedCells``, sorted anew
   each iteration and walked without a stored neighbour list) are used.
-* **Who moves.** Fluid closer than ``band`` (default R) to a wall face and wall
+* **Who moves.** Fluid closer than ``band`` (default R + dx) to a wall face and wall
   particles closer than R - dx; everything else is frozen (Negi's frozen
   container; here the interior fluid lattice, the outermost wall layer, the markers
   and buffers of the permeable patches with the wall beside the buffers, beyond the
   patch's plane, since the inflow copies the buffers upstream and so keeps their
   lattice, and the empty lattice points beyond the shell, added for the packing
   only). Frozen particles complete every moving particle's kernel support, so no
-  free surface drives the packing. The movers within R + 2 dx of a patch keep at
+  free surface drives the packing. The band is one layer wider than the wall's
+  support R (= 3h): where the band meets the frozen lattice, what is left of the
+  surface layers' uneven spread is shared by one more layer. Band R + dx against R
+  (2026-12-22), kernel-sum max (RMS) of the fluid beyond R: tiny nozzle 3.5e-3
+  (4.0e-4) against 5.0e-3 (6.2e-4), 194 / 199 iterations, 8 % more movers, the
+  other groups and the quiescent start within 10 %; test pipe 4.1e-3 / 5.8e-3; paper
+  geometry at its dx 1.67e-2 (8.3e-4) against 1.52e-2 (1.20e-3), near-wall fluid
+  4.50e-2 (1.76e-3) against 4.09e-2 (1.95e-3), 7.46 M movers instead of 6.16 M,
+  27 min 17 s instead of 25 min 34 s on 2 cores
+  (benchmarks/results/preprocess_paper_dx_20261222_band4.json): there the largest
+  sums are those of the facets parallel to a lattice plane (below, "Floor"), which
+  the band does not change. The movers within R + 2 dx of a patch keep at
   least half their distance to its plane (they slide along it; they never reach
   the buffers). Until 2026-12-17 everything within R + 2 dx of a patch was frozen
   and left out of the metrics: on the tiny nozzle its aliased walls (the inlets sit
@@ -116,6 +127,19 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   iterations (default 151), max / RMS near wall 4.07e-2 / 1.97e-3 -> 3.33e-2 /
   1.62e-3, wall layer 5.18e-2 / 5.83e-3 -> 4.06e-2 / 4.70e-3, but the ring's max
   1.51e-2 -> 2.25e-2, surface distance 0.036 -> 0.051 dx (wall layer), no escapes.
+  The conflict, isolated (2026-12-22, tests/geometry/conftest.py ``octagon_mesh``:
+  an octagonal prism of apothem 37.25 dx, its faces parallel to the lattice's (100)
+  and (110) planes, dx = h = 0.1 mm): by default the near-wall fluid's kernel sums
+  reach 6.7e-2 (max; RMS 2.4e-2), the wall layer's 6.6e-2, the fluid's first layer
+  on the (100) faces holding 1.2 layers per area at dx/2 (its mean +3.6e-2); more
+  iterations (stall off, 477) or a jittered start change little (6.4e-2, 6.7e-2).
+  Free (floor 0.5, pull 0): 5.2e-3 and 1.4e-2 (RMS 1.4e-3 each; band 6 dx: 2.7e-3
+  and 5.1e-3, every kernel-sum target met) but the layers 0.19-0.20 dx RMS from
+  dx/2 (target 0.05): a layered band over such a face holds a fractional layer,
+  evenly spread only if its first layer leaves dx/2, so there the kernel-sum and the
+  surface-distance targets exclude each other. A general facet (a 45-gon of 21-dx
+  facets at 2 deg steps off the lattice, 1 to 45 deg) stays at 1.1e-2 / 1.0e-2 by
+  default: the moire's sign changes along the facet.
   Tried and dropped (2026-12-21): each layer particle's offset set to s dx/2, s its
   side's share of the surface sheet (kernel-weighted along the face, times the
   sheet's two layers per area), recomputed every iteration as the particles slide.
@@ -173,9 +197,9 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   1.48e-2). Tiny nozzle: 316 -> 148 iterations, near wall 7.6e-3 -> 7.5e-3 (max).
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
-and mean) in the fluid interior (the frozen fluid within 3h + dx of a mover's
-lattice point, and within 3h of a particle that changed sides: the only interior
-the packing can disturb), in the fluid within R of the wall and in the first wall
+and mean) in the fluid interior (the fluid beyond R from the wall that the packing
+can disturb: the movers there and the frozen fluid within 3h + dx of a mover's
+lattice point or within 3h of a particle that changed sides), in the fluid within R of the wall and in the first wall
 layer, each without the particles within R + 2 dx of a permeable patch, which form
 their own group (``near_permeable``: fluid and first wall layer beside the lattice
 buffers);
@@ -572,7 +596,7 @@ class _Problem:
         rows = np.flatnonzero(self.layer[:n_mov])
         if not len(rows):
             return out
-        d, t, c = self.faces.closest(rows, self.ref[rows], 2.0 * self.dx)
+        _, t, c = self.faces.closest(rows, self.ref[rows], 2.0 * self.dx)
         ok = t >= 0
         u = self.wall_normals[np.maximum(t, 0)]
         s = 0.5 * THIN_WALL * self.dx
@@ -989,7 +1013,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     again) and the report. Deterministic for a given ``seed``."""
     t0 = time.perf_counter()
     kern = get_kernel(kernel)
-    band = R if band is None else band
+    band = R + dx if band is None else band
     prob = _Problem(ps, fluid, dx, h, R, band, kern, dither=dither, seed=seed)
     gamma0 = lattice_kernel_sum(kern, h, dx)
     x0 = prob.ref.copy()

@@ -23,6 +23,9 @@ def add_arguments(p):
     p.add_argument("--floor", type=float, default=1.0,
                    help="released surface layer: lowest distance to the wall surface, in units of dx/2; "
                         "below 1 the layer may settle nearer than dx/2 (see pipeline.geometry.packing)")
+    p.add_argument("--band", type=float, default=None,
+                   help="fluid closer than this to a wall moves, in dx (default R / dx + 1: one layer "
+                        "beyond the kernel support of the wall, see pipeline.geometry.packing)")
     p.add_argument("--floor-thin", type=float, default=0.5,
                    help="the same floor for the surface layers on both faces of a wall thinner than "
                         "2.5 dx (fluid on both sides)")
@@ -42,7 +45,8 @@ def run(args) -> int:
         (scene.geometry.pack_iterations if scene.geometry is not None else 300)
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
                      max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, stall=args.stall,
-                     window=args.window, pull=args.pull, floor=args.floor, floor_thin=args.floor_thin, pull_thin=args.pull_thin, dither=args.dither, seed=args.seed)
+                     window=args.window, pull=args.pull, floor=args.floor, floor_thin=args.floor_thin, pull_thin=args.pull_thin, band_dx=args.band,
+                     dither=args.dither, seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

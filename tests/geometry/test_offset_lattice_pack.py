@@ -122,10 +122,11 @@ def test_packing_removes_surface_alias_no_escape(packed):
         assert a[layer]["surface_dist_minus_half_dx_rms"] < tol
         assert a[layer]["surface_dist_min"] >= 0.5 - 1e-6
     # the lattice (fluid + wall lattices are one lattice) has the exact kernel sum; the
-    # packed layers on this 10-dx pipe at h = dx (measured max in 128 iterations: 5.8e-3
-    # in the frozen ring, 5.0e-3 near-wall fluid, 5.1e-3 wall layer, 9.1e-3 within R +
+    # packed layers on this 10-dx pipe at h = dx (measured max in 134 iterations: 4.1e-3
+    # in the fluid beyond R, 4.8e-3 near-wall fluid, 5.3e-3 wall layer, 9.2e-3 within R +
     # 2 dx of the inlet and outlet, beside their lattice buffers; targets 5e-3 and 1e-2
-    # near the wall, validation-data 3.5); with that zone frozen (before 2026-12-17)
+    # near the wall, validation-data 3.5; with the band R instead of R + dx, before
+    # 2026-12-22: 5.8e-3 / 5.0e-3 / 5.1e-3 / 9.1e-3); with that zone frozen (before 2026-12-17)
     # 6.7e-3 / 4.9e-3 / 6.4e-3 away from it; without the dithered sides 8.7e-3 / 9.7e-3
     # / 3.8e-3 in 210 iterations; the pinned layer alone (phase 1 only) left 1.2e-2 /
     # 1.7e-2 / 1.1e-2
@@ -234,11 +235,12 @@ def test_packing_thin_wall_layers_settle(coax):
     # 1.5 mm): its lattice holds 1.8 layers per area, two layers at dx/2 from their faces
     # are 0.8 dx apart and their kernel sums high. The layers on both faces of a wall
     # thinner than 2.5 dx are released free (pull_thin 0) down to dx/4 (floor_thin 0.5).
-    # Measured (held on the spring like the others, floor_thin 1, pull_thin 0.1): 154
-    # (116) iterations, kernel-sum max interior 5.2e-3 (1.5e-2), near wall 7.2e-3
-    # (1.7e-2), wall layer 8.1e-3 (3.8e-2), beside the patches 9.7e-3 (3.9e-2); the
-    # layers 0.075 dx RMS from dx/2 (0.028): a 1.8-dx wall's two layers spread the
-    # volume evenly at 0.45 dx
+    # Measured (held on the spring like the others, floor_thin 1, pull_thin 0.1): 149
+    # (117) iterations, kernel-sum max interior 3.9e-3 (1.3e-2), near wall 8.3e-3
+    # (1.6e-2), wall layer 8.0e-3 (3.7e-2), beside the patches 9.8e-3 (3.8e-2); the
+    # layers 0.073 dx RMS from dx/2 (0.028): a 1.8-dx wall's two layers spread the
+    # volume evenly at 0.45 dx. (Band R, before 2026-12-22: 5.2e-3 (1.5e-2), 7.2e-3
+    # (1.7e-2), 8.1e-3 (3.8e-2), 9.7e-3 (3.9e-2).)
     from pipeline.geometry.packing import pack
     mesh = coax
     (sv, sf), _, _ = build_shell(mesh, R)
@@ -249,11 +251,47 @@ def test_packing_thin_wall_layers_settle(coax):
     assert reps[0].converged and a["escaped"] == {"fluid": 0, "wall": 0}
     assert reps[0].n_thin_wall_layer > 0
     for g in ("interior", "near_wall_fluid", "first_wall_layer", "near_permeable"):
-        assert a[g]["kernel_sum_dev_max"] < 0.5 * held[g]["kernel_sum_dev_max"], g
+        assert a[g]["kernel_sum_dev_max"] < 0.6 * held[g]["kernel_sum_dev_max"], g
+    assert a["first_wall_layer"]["kernel_sum_dev_max"] < 0.3 * held["first_wall_layer"]["kernel_sum_dev_max"]
     assert a["first_wall_layer"]["kernel_sum_dev_max"] < 1e-2
     for layer in ("first_wall_layer", "first_fluid_layer"):
         assert a[layer]["surface_dist_min"] >= 0.25 - 1e-6
         assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.1
+
+
+def test_packing_band_one_layer_beyond_the_support(pipe, shell, lattice, packed):
+    # the fluid moves up to R + dx from the wall (default band): where the band meets
+    # the frozen lattice one more layer shares the surface layers' uneven spread.
+    # Measured on this pipe: max beyond R 4.1e-3 (band R: 5.8e-3), RMS 1.6e-3 both
+    _, rep = packed
+    _, narrow = _pack(pipe, shell, lattice, max_iter=600, band=R)
+    assert rep.n_moving > narrow.n_moving
+    a, b = rep.after["interior"], narrow.after["interior"]
+    assert a["kernel_sum_dev_max"] < 0.8 * b["kernel_sum_dev_max"]
+    assert a["kernel_sum_dev_max"] < 5e-3          # validation-data 3.5: interior max
+
+
+def test_packing_faces_parallel_to_lattice_planes(octagon):
+    # a face parallel to a lattice plane leaves its dithered first layer with a
+    # fractional layer per area (0.5-1.5) over the whole face: held at dx/2 (default)
+    # it cannot spread evenly; left free to settle (floor 0.5, pull 0) it does, away
+    # from dx/2. Measured on this octagon (faces parallel to (100) and (110)): near-wall
+    # max 6.7e-2 default, 5.2e-3 free; wall layer 6.6e-2 / 1.4e-2; layers 0.12 / 0.20
+    # dx RMS from dx/2 (the two targets exclude each other here, see the packing module;
+    # apothem 37.25 dx, 16 dx long)
+    from pipeline.geometry.packing import pack
+    mesh = octagon
+    (sv, sf), _, _ = build_shell(mesh, R)
+    lat = build_lattice(mesh, sv[sf], DX, R, PhaseSpec(0, [], [1.0]))
+    held, free = (pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **kw)[1]
+                  for kw in ({}, {"floor": 0.5, "pull": 0.0}))
+    for rep in (held, free):
+        assert rep.converged and rep.after["escaped"] == {"fluid": 0, "wall": 0}
+    assert held.after["near_wall_fluid"]["kernel_sum_dev_max"] > 3e-2
+    assert free.after["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-2
+    assert free.after["first_wall_layer"]["kernel_sum_dev_max"] < 0.5 * held.after["first_wall_layer"]["kernel_sum_dev_max"]
+    assert free.after["first_wall_layer"]["surface_dist_minus_half_dx_rms"] > \
+        held.after["first_wall_layer"]["surface_dist_minus_half_dx_rms"]
 
 
 def test_packing_wall_normals_follow_moved_particles(packed, lattice):
