@@ -13,9 +13,10 @@ EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx
 peak = lattice memory + packing extra.
 
 The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --converge-dx
-3.333e-5 --converge-iter 300` measures it directly (19 min 18 s, 19.5 GiB peak at f466a75:
-results/preprocess_paper_dx_20261217_f466a75.json; 28 min before the packing's dithered
-layer sides, 01a247f: results/preprocess_paper_dx_20261217_01a247f.json).
+3.333e-5 --converge-iter 300` measures it directly (27 min 17 s, 20.24 GiB peak with the
+packing's band R + dx on a quiet machine: results/preprocess_paper_dx_20261222_band4.json;
+the band R the same morning 25 min 34 s, 19.93 GiB: ..._20261222_835bed7.json; 19 min 18 s
+at f466a75 on a faster day: ..._20261217_f466a75.json).
 """
 
 from __future__ import annotations
