@@ -199,8 +199,8 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
 and mean) in the fluid interior (the fluid beyond R from the wall that the packing
 can disturb: the movers there and the frozen fluid within 3h + dx of a mover's
-lattice point or within 3h of a particle that changed sides), in the fluid within R of the wall and in the first wall
-layer, each without the particles within R + 2 dx of a permeable patch, which form
+lattice point or within 3h of a particle that changed sides), in the fluid within
+R of the wall and in the first wall layer, each without the particles within R + 2 dx of a permeable patch, which form
 their own group (``near_permeable``: fluid and first wall layer beside the lattice
 buffers);
 zero-order residual h |sum_j V_j grad W_ij|; distance of the first wall and fluid

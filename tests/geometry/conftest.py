@@ -34,13 +34,13 @@ def coax_mesh(r0=0.8e-3, r1=0.98e-3, r2=1.5e-3, length=1.6e-3, sections=48):
     return _tagged_along_z(m, length)
 
 
-def octagon_mesh(apothem=3.725e-3, length=1.6e-3, shift=(0.0, 0.0)):
+def octagon_mesh(apothem=3.725e-3, length=1.6e-3):
     """A regular octagonal prism along z, 0 <= z <= length, its faces parallel to the
-    lattice's (100) and (110) planes, centred at ``shift`` (x, y); patches as pipe_mesh's."""
+    lattice's (100) and (110) planes; patches as pipe_mesh's."""
     import trimesh
     m = trimesh.creation.cylinder(radius=apothem / np.cos(np.pi / 8), height=length, sections=8)
     m.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 8, [0, 0, 1]))
-    m.apply_translation([shift[0], shift[1], length / 2])
+    m.apply_translation([0, 0, length / 2])
     return _tagged_along_z(m, length)
 
 

@@ -101,6 +101,14 @@ def _pack(pipe, shell, lattice, **kw):
     return pack(lattice.particles, pipe, sv[sf], dx=DX, h=DX, R=R, **kw)
 
 
+def _pack_variants(mesh, *variants):
+    """Pack reports of one gas-only lattice of ``mesh``, one per keyword set."""
+    from pipeline.geometry.packing import pack
+    (sv, sf), _, _ = build_shell(mesh, R)
+    lat = build_lattice(mesh, sv[sf], DX, R, PhaseSpec(0, [], [1.0]))
+    return [pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **kw)[1] for kw in variants]
+
+
 @pytest.fixture(scope="module")
 def packed(pipe, shell, lattice):
     return _pack(pipe, shell, lattice, max_iter=600)
@@ -241,12 +249,7 @@ def test_packing_thin_wall_layers_settle(coax):
     # layers 0.073 dx RMS from dx/2 (0.028): a 1.8-dx wall's two layers spread the
     # volume evenly at 0.45 dx. (Band R, before 2026-12-22: 5.2e-3 (1.5e-2), 7.2e-3
     # (1.7e-2), 8.1e-3 (3.8e-2), 9.7e-3 (3.9e-2).)
-    from pipeline.geometry.packing import pack
-    mesh = coax
-    (sv, sf), _, _ = build_shell(mesh, R)
-    lat = build_lattice(mesh, sv[sf], DX, R, PhaseSpec(0, [], [1.0]))
-    reps = [pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **kw)[1]
-            for kw in ({}, {"floor_thin": 1.0, "pull_thin": 0.1})]
+    reps = _pack_variants(coax, {}, {"floor_thin": 1.0, "pull_thin": 0.1})
     a, held = reps[0].after, reps[1].after
     assert reps[0].converged and a["escaped"] == {"fluid": 0, "wall": 0}
     assert reps[0].n_thin_wall_layer > 0
@@ -279,12 +282,7 @@ def test_packing_faces_parallel_to_lattice_planes(octagon):
     # max 6.7e-2 default, 5.2e-3 free; wall layer 6.6e-2 / 1.4e-2; layers 0.12 / 0.20
     # dx RMS from dx/2 (the two targets exclude each other here, see the packing module;
     # apothem 37.25 dx, 16 dx long)
-    from pipeline.geometry.packing import pack
-    mesh = octagon
-    (sv, sf), _, _ = build_shell(mesh, R)
-    lat = build_lattice(mesh, sv[sf], DX, R, PhaseSpec(0, [], [1.0]))
-    held, free = (pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **kw)[1]
-                  for kw in ({}, {"floor": 0.5, "pull": 0.0}))
+    held, free = _pack_variants(octagon, {}, {"floor": 0.5, "pull": 0.0})
     for rep in (held, free):
         assert rep.converged and rep.after["escaped"] == {"fluid": 0, "wall": 0}
     assert held.after["near_wall_fluid"]["kernel_sum_dev_max"] > 3e-2
