@@ -44,10 +44,10 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   3 dx before the converging ducts) drove the quiescent start's largest spurious
   velocities; packed, the liquid's max |u| after 100 steps fell from 7.0e-3 c to
   2.1e-3 c (gas 1.60e-2 c -> 1.38e-2 c).
-* **Surface layer (Negi & Ramachandran 2021, boundary particles).** The lattice
-  points closer than dx to a wall face, on either side (a slab of thickness dx holds
-  one layer's worth of lattice points per area, dx^-2), are projected onto the
-  surface offset by dx/2 on their own side and slide along it (pinned phase);
+* **Surface layer (Negi & Ramachandran 2021, boundary particles).** The slab
+  within dx of a wall face holds one layer's worth of volume per area (dx^-2) on
+  each side; its members (below, "Members") are projected onto the surface offset
+  by dx/2 on their own side and slide along it (pinned phase);
   the other moving particles are kept at >= dx/2 from the surface (SPHinXsys
   surface bounding). Where the volume is thinner than dx (nozzle walls of 0.1 mm
   at dx = 0.2 mm) the offset is limited to the medial surface: along the ray from
@@ -64,14 +64,16 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   the paper geometry: the worst kernel sums of all groups sat on the cavity's
   facetted cylinder, the wall layer at -1.7 % (mean) on the facets near 0 deg and
   +1.9 % near 45 deg, the fluid beside it of the opposite sign. So the sides are
-  re-chosen before the iterations: each layer particle gets the fraction phi of its
-  lattice cube on the fluid side of its closest face (the exact cube-plane volume),
-  and 1-bit error diffusion of phi (Floyd & Steinberg's idea, in one dimension)
-  along the particles of each face in Z (Morton) order makes it fluid where the
-  carried sum reaches 1/2, so that the fluid count of any run of that order
-  equals its fluid volume / dx^3 to within one particle, and a ball is covered
-  by a few runs (a raster order needs one per row: measured at 50 um, wall layers
-  of the 2-dx walls at -5.9 % where the rows' errors added up). A particle whose side changes jumps across
+  re-chosen before the iterations: each mover whose lattice cube reaches the slab
+  within dx of the surface gets the fraction phi of its cube on the fluid side of
+  its closest face (the exact cube-plane volume), and 1-bit error diffusion of phi
+  (Floyd & Steinberg's idea, in one dimension) along the particles of each face in
+  Z (Morton) order makes a layer member (below) that the face cuts fluid where the
+  carried sum reaches 1/2, while the others keep their side and carry their error
+  on, so that the fluid count of any run of that order equals its fluid volume /
+  dx^3 to within about one particle, and a ball is covered by a few runs (a raster
+  order needs one per row: measured at 50 um, wall layers of the 2-dx walls at
+  -5.9 % where the rows' errors added up). A particle whose side changes jumps across
   its face to the offset dx/2 on the other side (0.35 dx beside its mirror point,
   which on a facet parallel to a lattice plane is another particle's place) and
   takes that side's kind (and
@@ -82,6 +84,45 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   iterations, kernel-sum spread (max / RMS) interior 1.05e-2 / 1.58e-3 -> 8.7e-3 /
   1.07e-3, near wall 1.60e-2 / 2.65e-3 -> 8.9e-3 / 1.75e-3, wall layer 1.94e-2 /
   5.21e-3 -> 1.14e-2 / 3.62e-3.
+* **Members of the surface layer (error diffusion).** The lattice points within dx
+  of a face hold the slab's two layers per area only on average over a moire: next
+  to a face parallel to a (110) plane (spacing dx / sqrt 2) three planes or two lie
+  in the slab (2.12 or 1.41 layers per area) along the whole face, and with a
+  lattice plane on a (100) face the planes at +-dx are in or out by round-off (3 or
+  1 layers; the test octagon, apothem 37.25 dx, has both). The projection then
+  stacks a fraction of a layer too many or too few at dx/2, and no relaxation
+  spreads that evenly while the layer is held there: a one-dimensional model of the
+  layers with the quintic kernel at h = dx, first layers held at +-dx/2 and the
+  next free, leaves kernel sums off by 2.5e-2 for a (100) face 0.1 dx off the
+  half-way position and 5.5e-2 at 0.25 dx. So with ``members=True`` (``airblast pack
+  --members dithered``), at walls at least THIN_WALL dx thick, the members are chosen
+  like the sides: every mover whose lattice cube reaches into
+  the slab (closer than SLAB_REACH = 1 + sqrt(3)/2 dx) gets the fraction w of its
+  cube inside it, and error diffusion of w in the same order makes it a member where
+  the carried sum reaches 1/2, so that the layer holds the slab's volume / dx^3 in
+  any run of the order; next to a (100) face at any offset, one layer per area on
+  each side. A member farther than dx jumps to its offset point (beside it, like the
+  particles that change sides), a particle within dx that is not one is an ordinary
+  mover, and the sides are dithered among the members. At thinner walls the members
+  stay the particles within dx: there a cube beyond one face's slab lies in the
+  other's, and the free thin-wall layers (below) settle what is left. Not the default
+  (the members by distance): the paper geometry at its dx then takes 184 iterations
+  instead of 153 (released at 137), 31 min 48 s on 2 cores, over the issue's 30 min
+  (20.33 GiB). Against the members by distance (max kernel-sum spread, RMS in
+  brackets): paper geometry at its dx (benchmarks/results/preprocess_paper_dx_20261222_members.json),
+  interior ring 1.67e-2 (8.3e-4) -> 8.0e-3 (5.5e-4), near-wall fluid 4.50e-2
+  (1.76e-3) -> 3.8e-3 (5.6e-4), wall layer 5.14e-2 (5.86e-3) -> 7.9e-3 (2.1e-3),
+  beside the patches 1.60e-2 (1.31e-3) -> 1.01e-2 (9.1e-4), surface distance 0.037
+  -> 0.018 dx (wall layer), 293,870 members from beyond dx
+  and 292,732 particles within dx left out of 2,587,505 members; tiny nozzle (2-dx
+  walls, so mostly the thicker walls and the cavity) interior 3.5e-3 -> 2.7e-3, near
+  wall 4.2e-3 -> 3.3e-3, wall layer 4.0e-3 -> 3.7e-3, beside the patches 6.7e-3 ->
+  6.3e-3, 194 -> 220 iterations, after 100 quiescent steps gas 1.13e-2 -> 9.8e-3 c,
+  liquid 3.0e-3 -> 1.7e-3 c (max); octagon near-wall fluid 6.7e-2 -> 3.2e-3, wall
+  layer 6.6e-2 -> 1.8e-2, surface distance 0.12 -> 0.024 dx; a 45-gon of 21-dx facets
+  1 to 45 deg off the lattice, near wall 1.10e-2 -> 2.5e-3, wall layer 1.00e-2 ->
+  4.8e-3; the test pipe (radius 10 dx) is the exception: wall layer 5.3e-3 -> 8.6e-3,
+  beside the patches 9.2e-3 -> 1.01e-2.
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
@@ -127,19 +168,13 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   iterations (default 151), max / RMS near wall 4.07e-2 / 1.97e-3 -> 3.33e-2 /
   1.62e-3, wall layer 5.18e-2 / 5.83e-3 -> 4.06e-2 / 4.70e-3, but the ring's max
   1.51e-2 -> 2.25e-2, surface distance 0.036 -> 0.051 dx (wall layer), no escapes.
-  The conflict, isolated (2026-12-22, tests/geometry/conftest.py ``octagon_mesh``:
-  an octagonal prism of apothem 37.25 dx, its faces parallel to the lattice's (100)
-  and (110) planes, dx = h = 0.1 mm): by default the near-wall fluid's kernel sums
-  reach 6.7e-2 (max; RMS 2.4e-2), the wall layer's 6.6e-2, the fluid's first layer
-  on the (100) faces holding 1.2 layers per area at dx/2 (its mean +3.6e-2); more
-  iterations (stall off, 477) or a jittered start change little (6.4e-2, 6.7e-2).
-  Free (floor 0.5, pull 0): 5.2e-3 and 1.4e-2 (RMS 1.4e-3 each; band 6 dx: 2.7e-3
-  and 5.1e-3, every kernel-sum target met) but the layers 0.19-0.20 dx RMS from
-  dx/2 (target 0.05): a layered band over such a face holds a fractional layer,
-  evenly spread only if its first layer leaves dx/2, so there the kernel-sum and the
-  surface-distance targets exclude each other. A general facet (a 45-gon of 21-dx
-  facets at 2 deg steps off the lattice, 1 to 45 deg) stays at 1.1e-2 / 1.0e-2 by
-  default: the moire's sign changes along the facet.
+  With the members by distance, the test octagon (faces parallel to the (100) and
+  (110) planes, dx = h = 0.1 mm) reached 6.7e-2 in the near-wall fluid and 6.6e-2 in
+  the wall layer, and more iterations (stall off, 477) or a jittered start changed
+  little (6.4e-2, 6.7e-2); free (floor 0.5, pull 0), 5.2e-3 and 1.4e-2 but with the
+  layers 0.19-0.20 dx RMS from dx/2. That looked like a conflict of the kernel-sum
+  and surface-distance targets; it was the members' count: with ``members=True``
+  3.2e-3 and 1.8e-2 with the layers held, 0.024 dx from dx/2 (above, "Members").
   Tried and dropped (2026-12-21): each layer particle's offset set to s dx/2, s its
   side's share of the surface sheet (kernel-weighted along the face, times the
   sheet's two layers per area), recomputed every iteration as the particles slide.
@@ -248,6 +283,9 @@ DISP_CAP = 0.75
 THIN_WALL = 2.5
 #: a particle that changes sides lands this far (dx) from the mirror point, along the face
 LAND_SHIFT = 0.35
+#: a lattice cube (half-diagonal sqrt(3)/2 dx) reaches into the slab within dx of the
+#: surface from this distance (dx)
+SLAB_REACH = 1.0 + 0.5 * math.sqrt(3.0)
 
 
 #: fast-math of the packing sums: reassociation lets LLVM vectorise the per-row
@@ -406,11 +444,13 @@ class _Problem:
     """The packing sub-problem: support particles near the walls, which of them move,
     which form the surface layer, and the wall-surface queries."""
 
-    def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel, dither=True, seed=0):
+    def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel, dither=True, members=False,
+                 seed=0):
         self.dx, self.h, self.R = dx, h, R
         # largest displacement of a mover from its lattice point, in dx: DISP_CAP, and
         # with the dithered sides a jump across the surface before it (< 0.87 dx to the
-        # face, dx/2 beyond, LAND_SHIFT dx along it)
+        # face, dx/2 beyond, LAND_SHIFT dx along it; a member from beyond dx jumps less:
+        # < SLAB_REACH - 1/2 dx to its offset, LAND_SHIFT along it)
         disp = DISP_CAP + (0.87 + 0.5 + LAND_SHIFT + 0.03 if dither else 0.0)
         self.kernel = kernel
         self.walls = fluid.submesh(fluid.wall_groups())
@@ -421,7 +461,9 @@ class _Problem:
         grid = TriGrid(self.walls.triangles, cell=dx, reach=cut)
         d, t, c = closest(grid, ps.x, cut)
         d[t < 0] = np.inf
-        near = np.flatnonzero(d < dx)             # the closest point only where the dithering needs it
+        # the closest point only where the dithering needs it: the lattice cubes that reach
+        # into the slab within dx of the surface
+        near = np.flatnonzero(d < (SLAB_REACH if members else 1.0) * dx)
         c = c[near]
         # the bounding step only needs faces within 2 dx (steps are <= STEP_CAP dx)
         self.near = 2.0 * dx
@@ -444,9 +486,12 @@ class _Problem:
         # shell there is not R thick around it (the wall faces end at the patch)
         movable = (fl_all & (d < band)) | (wl_all & (d < R - dx) & ~behind)
         lay = movable[near]
-        flip, land, self.sides = np.empty(0, np.int64), np.empty((0, 3)), {}
+        jump, land, flip, self.sides = np.empty(0, np.int64), np.empty((0, 3)), np.empty(0, bool), {}
+        member = np.zeros(ps.n, bool)
+        member[near[lay]] = d[near[lay]] < dx
         if dither:
-            flip, land, self.sides = self._dither(ps, grid, pg, cut, near[lay], t[near[lay]], c[lay], seed)
+            jump, land, flip, self.sides, member[near[lay]] = self._dither(ps, grid, pg, cut, near[lay], t[near[lay]],
+                                                                             c[lay], members, seed)
         del grid, c
         on = np.flatnonzero(ps.kind != Kind.MARKER)
         lat = _LatticeIndex(ps.x[on], dx)
@@ -488,7 +533,8 @@ class _Problem:
         self.near_perm = real & (d_perm[s] < R + 2 * dx)
         self.behind = real & behind[s]
         self.movable = real & movable[s]
-        self.layer = self.movable & (ds < dx)
+        self.layer = self.movable & member[s]
+        del member
         self.thin = np.zeros(len(ds), bool)
         self._dchk = self._xchk = None      # last exact wall distance of each mover, and where
         n_mov = int(self.movable.sum())
@@ -497,11 +543,12 @@ class _Problem:
         # its lattice point, or where it jumps to
         row = np.full(ps.n, -1)
         row[self.src[real]] = np.flatnonzero(real)
-        self.flip_rows, self.flip_to = row[flip], land
+        self.jump_rows, self.jump_to, self.jump_flips = row[jump], land, flip
         del row
         self.switched = np.zeros(n_mov, bool)
+        self.jumped = np.zeros(n_mov, bool)
         self.ref = self.x0[:n_mov].copy()
-        self.ref[self.flip_rows] = land
+        self.ref[self.jump_rows] = land
         # the movers within R + 2 dx of a permeable patch keep at least half their
         # reference point's distance from the patch's plane, on their side of it:
         # pn . x >= pb (pn = 0 elsewhere), so they slide along the patch but never reach it
@@ -517,26 +564,33 @@ class _Problem:
         # ``bound`` asks for distances up to 2 dx at points within DISP_CAP dx of the
         # reference point, and up to dx/2 at points within DISP_CAP dx + 1.1 dx of it
         # (the lattice points of the jumping particles, for the metrics before, are
-        # within 0.87 dx of a face that is within dx/2 of the reference point)
+        # within SLAB_REACH dx of their closest face's point, which is within 0.61 dx of
+        # the reference point)
         mov = np.flatnonzero(self.movable)
         self.faces = _NearFaces(self.walls.triangles, self.ref[mov], (DISP_CAP + 2.25) * dx, dx)
         self.floor, self.pull = np.ones(n_mov), np.ones(n_mov)
         self.thin_wall = self._thin_walls(n_mov)
 
-    def _dither(self, ps: ParticleSet, grid: TriGrid, perm: TriGrid | None, cut: float, a, t, c, seed):
-        """Sides of the surface layer by error diffusion (module docstring): the
-        fraction phi of each layer particle's lattice cube on the fluid side of its
-        closest wall face (exact for a plane) is carried along the particles of each
-        face in Z order, and a particle is fluid where the carried sum reaches 1/2,
-        so that the fluid count of any run of the order matches its fluid volume to
-        within one particle. A particle whose side changes will jump to the offset
-        dx/2 on its new side, LAND_SHIFT dx from its mirror point along the face (a
-        direction drawn from ``seed``); only where both offsets are clean (at dx/2
+    def _dither(self, ps: ParticleSet, grid: TriGrid, perm: TriGrid | None, cut: float, a, t, c, members, seed):
+        """Members and sides of the surface layer by error diffusion (module docstring).
+        ``a``: the movers whose lattice cube reaches into the slab within dx of the
+        wall surface, ``t`` and ``c`` their closest wall face and point. Membership:
+        the fraction w of each one's cube inside the slab, carried along the
+        particles of each face in Z order (a member where the carried sum reaches
+        1/2), so that the layer holds the slab's volume / dx^3 in any run of the
+        order. Sides: the fraction phi of the cube on the fluid side, carried the
+        same way over the same particles, the members within dx of the surface free
+        to change sides and the others keeping theirs, so that the fluid count of
+        any run matches its fluid volume to within one particle. A member farther
+        than dx jumps to its offset dx/2, one that changes sides to the offset on
+        the other side, LAND_SHIFT dx beside that point along the face (a direction
+        drawn from ``seed``). All this only where both offsets are clean (at dx/2
         from every face: not in a wall thinner than dx nor in a corner) and the
         landing point at dx/2 from every permeable patch (``perm``: their faces, or
-        None). ``a``: the layer's particles in ``ps``, ``t`` and ``c`` their closest
-        wall face and point. Returns the particles that jump, their landing points
-        and the counts."""
+        None); elsewhere, and everywhere with ``members`` False, the members are the
+        particles within dx. Returns the
+        particles that jump, their landing points, whether each changes sides, the
+        counts and the membership of ``a``."""
         dx = self.dx
 
         def clear(p):
@@ -550,39 +604,70 @@ class _Problem:
         was = ps.kind[a] == Kind.FLUID
         side = np.where(was, -1.0, 1.0)[:, None]
         own, other = c + 0.5 * dx * side * nrm, c - 0.5 * dx * side * nrm
-        clean = clear(own) & clear(other)
-        a, nrm, c, other, was = a[clean], nrm[clean], c[clean], other[clean], was[clean]
         x = ps.x[a]
-        s = np.einsum("ij,ij->i", x - c, nrm) / dx         # from the face's plane, + out of the fluid
-        phi = _fluid_fraction(s, np.ascontiguousarray(nrm))
-        key = np.round((x - x.min(0)) / dx).astype(np.int64)
-        order = np.lexsort((_morton(key), t[clean]))
-        fluid = np.empty(len(a), bool)
-        fluid[order] = _error_diffusion(phi[order])
+        member = np.linalg.norm(x - c, axis=1) < dx
+        clean = clear(own) & clear(other)
+        # at a wall thinner than THIN_WALL dx a cube beyond one face's slab lies in the
+        # other's: there the members are the particles within dx, as the thin walls'
+        # free layers expect (_thin_walls)
+        thick = np.zeros(len(a), bool)
+        if members:
+            q = c + 0.5 * THIN_WALL * dx * nrm
+            thick = closest(grid, q, cut)[0] >= 0.5 * THIN_WALL * dx * (1.0 - 1e-7)
+        k = np.flatnonzero(clean)
+        nrm, own, other, was = nrm[k], own[k], other[k], was[k]
+        n = np.ascontiguousarray(nrm)
+        s = np.einsum("ij,ij->i", x[k] - c[k], nrm) / dx   # from the face's plane, + out of the fluid
+        phi = _fluid_fraction(s, n)                         # the cube's fraction on the fluid side
+        key = np.round((x[k] - x[k].min(0)) / dx).astype(np.int64)
+        order = np.lexsort((_morton(key), t[k]))
+        # (a lattice plane at dx from a face parallel to it, within round-off, jumps
+        # beside its offset point: projected, it would land on the next plane's point)
+        inner = (np.linalg.norm(x - c, axis=1) < dx * (1.0 - 1e-6 if members else 1.0))[k]
+        # members: at thick walls by error diffusion of w, the cube's fraction in the slab
+        # |sigma| < dx (sigma the signed distance, + out of the fluid), so that the layer
+        # holds the slab's volume / dx^3 in any run of the order; at thin ones the
+        # particles within dx
+        mem = inner.copy()
+        th = order[thick[k][order]]
+        w = _fluid_fraction(s[th] - 1.0, n[th]) - _fluid_fraction(s[th] + 1.0, n[th])
+        mem[th] = _error_diffusion(w, np.full(len(th), -1, np.int8))
+        member[k] = mem
+        # sides by error diffusion of phi: free for the members the surface cuts (they
+        # jump < 0.87 + 0.5 + LAND_SHIFT dx), kept by the others (members by distance:
+        # all free, as before the members were dithered)
+        free = mem & inner & (((phi > 0.0) & (phi < 1.0)) | (not members))
+        fluid = np.empty(len(k), bool)
+        fluid[order] = _error_diffusion(phi[order], np.where(free, -1, was).astype(np.int8)[order])
         flip = fluid != was
-        # land beside the mirror point, not on it: on a facet parallel to a lattice plane
+        go = flip | (mem & ~inner)
+        land = np.where(flip[:, None], other, own)[go]
+        # land beside the offset point, not on it: on a facet parallel to a lattice plane
         # the mirror of a lattice point is another one's offset point (measured: pairs
         # at distance 0, where the kernel gradient vanishes and they never part)
-        land, n_f = other[flip], nrm[flip]
+        base, n_f = land.copy(), nrm[go]
         v = np.random.default_rng(seed).normal(size=land.shape)
         v -= np.einsum("ij,ij->i", v, n_f)[:, None] * n_f
         v *= (LAND_SHIFT * dx) / np.maximum(np.linalg.norm(v, axis=1), 1e-300)[:, None]
         for sign in (1.0, -1.0):
-            todo = np.flatnonzero(np.all(land == other[flip], axis=1))
+            todo = np.flatnonzero(np.all(land == base, axis=1))
             q = land[todo] + sign * v[todo]
             ok = clear(q)
             land[todo[ok]] = q[ok]
-        return a[flip], land, {
-            "layer_particles": len(a), "fluid_to_wall": int((flip & was).sum()),
-            "wall_to_fluid": int((flip & ~was).sum()),
+        return a[k[go]], land, flip[go], {
+            "layer_particles": int(member.sum()), "slab_candidates": len(a),
+            "members_beyond_dx": int((mem & ~inner).sum()), "within_dx_not_members": int((inner & ~mem).sum()),
+            "fluid_to_wall": int((flip & was).sum()), "wall_to_fluid": int((flip & ~was).sum()),
             "fluid_count_minus_volume_lattice": float(was.sum() - phi.sum()),
-            "fluid_count_minus_volume_dithered": float(fluid.sum() - phi.sum())}
+            "fluid_count_minus_volume_dithered": float(fluid.sum() - phi.sum())}, member
 
     def apply_dither(self, x):
-        """Move the dithered particles to their new side (positions ``x``, masks)."""
-        j = self.flip_rows
-        x[j] = self.flip_to
-        self.d0[j] = 0.5 * self.dx
+        """Move the dithered particles to their offset point (positions ``x``), those
+        that change sides to their new side (masks)."""
+        x[self.jump_rows] = self.jump_to
+        self.d0[self.jump_rows] = 0.5 * self.dx
+        self.jumped[self.jump_rows] = True
+        j = self.jump_rows[self.jump_flips]
         self.switched[j] = True
         for m in (self.fluid_mask, self.wall_mask):
             m[j] ^= True
@@ -876,13 +961,15 @@ def _morton(key: np.ndarray) -> np.ndarray:
 
 
 @nb.njit(cache=True)
-def _error_diffusion(phi):
-    """1-bit error diffusion of the fractions phi in their order (True: fluid)."""
+def _error_diffusion(phi, keep):
+    """1-bit error diffusion of the fractions phi in their order: True where the carried
+    sum reaches 1/2, or ``keep`` where that is 0 or 1 (-1: free); the error of a kept
+    value is carried on like any other."""
     out = np.empty(phi.size, np.bool_)
     acc = 0.0
     for i in range(phi.size):
         acc += phi[i]
-        out[i] = acc >= 0.5
+        out[i] = acc >= 0.5 if keep[i] < 0 else keep[i] == 1
         if out[i]:
             acc -= 1.0
     return out
@@ -957,7 +1044,7 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
     d[mov] = np.where(dm < prob.near, dm, d[mov])
     # evaluate where a mover can have changed the kernel sum (the support is complete there)
     ring = prob.ring.copy()
-    jumped = np.flatnonzero(prob.switched)
+    jumped = np.flatnonzero(prob.jumped)
     out_ring = np.flatnonzero(prob.affected & ~ring & (prob.src >= 0))
     if len(jumped) and len(out_ring):
         # and the frozen particles beyond the ring that a jumped particle reached
@@ -1006,7 +1093,8 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.92,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, floor: float = 1.0,
          floor_thin: float = 0.5, pull_thin: float = 0.0,
-         stall: float = 0.02, window: int = 20, dither: bool = True, perturb: float = 0.0, seed: int = 0,
+         stall: float = 0.02, window: int = 20, dither: bool = True, members: bool = False, perturb: float = 0.0,
+         seed: int = 0,
          log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
@@ -1014,7 +1102,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     t0 = time.perf_counter()
     kern = get_kernel(kernel)
     band = R + dx if band is None else band
-    prob = _Problem(ps, fluid, dx, h, R, band, kern, dither=dither, seed=seed)
+    prob = _Problem(ps, fluid, dx, h, R, band, kern, dither=dither, members=members, seed=seed)
     gamma0 = lattice_kernel_sum(kern, h, dx)
     x0 = prob.ref.copy()
     x = prob.x0.copy()

@@ -34,6 +34,11 @@ def add_arguments(p):
     p.add_argument("--no-dither", dest="dither", action="store_false",
                    help="keep the lattice's sides of the surface layer (no error diffusion of the "
                         "fluid/wall count across the wall surface)")
+    p.add_argument("--members", choices=("distance", "dithered"), default="distance",
+                   help="surface-layer members: the lattice points within dx of the wall, or chosen by "
+                        "error diffusion of each cube's fraction in the slab within dx (walls >= 2.5 dx "
+                        "thick; better kernel sums, ~20 %% more packing iterations: see "
+                        "pipeline.geometry.packing)")
     p.add_argument("--seed", type=int, default=0)
 
 
@@ -46,7 +51,7 @@ def run(args) -> int:
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
                      max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, stall=args.stall,
                      window=args.window, pull=args.pull, floor=args.floor, floor_thin=args.floor_thin, pull_thin=args.pull_thin, band_dx=args.band,
-                     dither=args.dither, seed=args.seed)
+                     dither=args.dither, members=args.members == "dithered", seed=args.seed)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

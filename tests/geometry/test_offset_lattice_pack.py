@@ -282,9 +282,23 @@ def test_packing_faces_parallel_to_lattice_planes(octagon):
     # max 6.7e-2 default, 5.2e-3 free; wall layer 6.6e-2 / 1.4e-2; layers 0.12 / 0.20
     # dx RMS from dx/2 (the two targets exclude each other here, see the packing module;
     # apothem 37.25 dx, 16 dx long)
-    held, free = _pack_variants(octagon, {}, {"floor": 0.5, "pull": 0.0})
-    for rep in (held, free):
+    held, free, dithered = _pack_variants(octagon, {}, {"floor": 0.5, "pull": 0.0}, {"members": True})
+    for rep in (held, free, dithered):
         assert rep.converged and rep.after["escaped"] == {"fluid": 0, "wall": 0}
+    # the members of the layer by error diffusion of the cube fractions in the slab
+    # within dx (``members=True``): the slab holds its volume's count, one layer per
+    # area on each side of a (100) face, and the layers stay held at dx/2. Measured:
+    # near-wall max 3.2e-3, wall layer 1.8e-2 (on the (100) faces with a lattice plane
+    # on them), interior 5.5e-3 (2.2e-2 by default); layers 0.024 / 0.014 dx from dx/2
+    d, h = dithered.after, held.after
+    assert dithered.sides["members_beyond_dx"] > 0 < dithered.sides["within_dx_not_members"]
+    assert held.sides["members_beyond_dx"] == 0 == held.sides["within_dx_not_members"]
+    assert abs(dithered.sides["fluid_count_minus_volume_dithered"]) <= 1.0
+    assert d["near_wall_fluid"]["kernel_sum_dev_max"] < min(1e-2, 0.1 * h["near_wall_fluid"]["kernel_sum_dev_max"])
+    for g in ("interior", "first_wall_layer"):
+        assert d[g]["kernel_sum_dev_max"] < 0.5 * h[g]["kernel_sum_dev_max"], g
+    for layer in ("first_wall_layer", "first_fluid_layer"):
+        assert d[layer]["surface_dist_minus_half_dx_rms"] < min(0.05, 0.3 * h[layer]["surface_dist_minus_half_dx_rms"])
     assert held.after["near_wall_fluid"]["kernel_sum_dev_max"] > 3e-2
     assert free.after["near_wall_fluid"]["kernel_sum_dev_max"] < 1e-2
     assert free.after["first_wall_layer"]["kernel_sum_dev_max"] < 0.5 * held.after["first_wall_layer"]["kernel_sum_dev_max"]
