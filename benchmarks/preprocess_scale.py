@@ -16,7 +16,9 @@ The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --conv
 3.333e-5 --converge-iter 300` measures it directly (27 min 17 s, 20.24 GiB peak with the
 packing's band R + dx on a quiet machine: results/preprocess_paper_dx_20261222_band4.json;
 the band R the same morning 25 min 34 s, 19.93 GiB: ..._20261222_835bed7.json; 19 min 18 s
-at f466a75 on a faster day: ..._20261217_f466a75.json).
+at f466a75 on a faster day: ..._20261217_f466a75.json); with `--members dithered` (the
+surface layer's members by error diffusion) 31 min 48 s, 20.33 GiB, 184 iterations at 9.0 s:
+..._20261222_members.json.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from pathlib import Path
 PAPER_DX = 33.33e-6
 
 
-def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0) -> dict:
+def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = False) -> dict:
     from pipeline.geometry.cad import build_nozzle
     from pipeline.geometry.lattice import PhaseSpec, build_lattice
     from pipeline.geometry.offset import build_shell
@@ -41,7 +43,7 @@ def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float =
     from pipeline.geometry.patches import read_patched_stl
     from pipeline.geometry.repair import repair
     from pipeline.geometry.schema import Nozzle
-    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor}
+    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor, "pack_members": "dithered" if members else "distance"}
     t = time.perf_counter()
     build_nozzle(Nozzle(), work, mesh_size=1e-3, mesh_curvature=16)
     out["geometry_s"] = time.perf_counter() - t
@@ -61,7 +63,8 @@ def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float =
     out["rss_after_lattice_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     if pack_iter > 0:
         t = time.perf_counter()
-        _, rep = pack(res.particles, mesh, sv[sf], dx=dx, h=dx, R=R, max_iter=pack_iter, pull=pull, floor=floor)
+        _, rep = pack(res.particles, mesh, sv[sf], dx=dx, h=dx, R=R, max_iter=pack_iter, pull=pull, floor=floor,
+                      members=members)
         out["pack_s"] = time.perf_counter() - t
         out["pack_iterations"] = rep.iterations
         out["pack_n_moving"] = rep.n_moving
@@ -69,6 +72,7 @@ def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float =
         out["pack_s_per_iter"] = rep.times_s["iterations"] / rep.iterations
         out["pack_times_s"] = rep.times_s
         out["pack_converged"] = rep.converged
+        out["pack_released_at"] = next((e["it"] for e in rep.residual_history if e["phase"] == "released"), None)
         out["rss_after_pack_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
         out["pack_extra_GiB"] = max(out["rss_after_pack_GiB"] - out["rss_after_lattice_GiB"], 0.0)
         out["pack_before"], out["pack_after"] = rep.before, rep.after
@@ -122,18 +126,20 @@ def main():
     p.add_argument("--converge-iter", type=int, default=400)
     p.add_argument("--pull", type=float, default=0.1, help="the packing's pull (pack's ``pull``)")
     p.add_argument("--floor", type=float, default=1.0, help="the packing's floor (pack's ``floor``)")
+    p.add_argument("--members", choices=("distance", "dithered"), default="distance",
+                   help="the packing's surface-layer members (pack's ``members``)")
     p.add_argument("--out", default="preprocess_scale.json")
     p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.one is not None:
         with tempfile.TemporaryDirectory() as d:
-            print(json.dumps(one(a.one, a.pack_iter, Path(d), a.pull, a.floor), default=float))
+            print(json.dumps(one(a.one, a.pack_iter, Path(d), a.pull, a.floor, a.members == "dithered"), default=float))
         return
     runs = []
     for dx in a.dx:
         iters = a.converge_iter if dx == a.converge_dx else a.pack_iter
         res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(iters),
-                              "--pull", str(a.pull), "--floor", str(a.floor)],
+                              "--pull", str(a.pull), "--floor", str(a.floor), "--members", a.members],
                              capture_output=True, text=True, check=True)
         runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
         print(f"dx {dx:g}: {runs[-1]['counts']['total']} particles, lattice {runs[-1]['lattice_s']:.1f} s, "
