@@ -148,6 +148,16 @@ class TriGrid:
         self.lo, self.cell = lo, float(cell)
         self.n = np.maximum(1, np.ceil((hi - lo) / cell)).astype(np.int64)
         self.start, self.items = _bin_tris(self.tri, lo, cell, self.n, reach)
+        self.ball = bounding_balls(self.tri)
+
+
+def bounding_balls(tri: np.ndarray) -> np.ndarray:
+    """Centroid and radius (to the farthest vertex, widened by 1e-9 against round-off)
+    of each triangle, (n, 4): |p - centroid| - radius is a lower bound of p's distance
+    to the triangle, which lets :func:`closest_of_items` skip most of a list."""
+    ctr = tri.mean(axis=1)
+    r = np.sqrt(((tri - ctr[:, None, :]) ** 2).sum(-1).max(-1))
+    return np.ascontiguousarray(np.column_stack([ctr, r * (1.0 + 1e-9)]))
 
 
 @nb.njit(cache=True)
@@ -251,22 +261,29 @@ def bin_of(p, lo, cell, nb3):
 
 
 @nb.njit(cache=True, inline="always")
-def closest_of_items(tri, items, s0, s1, p, best, bt, bc):
+def closest_of_items(tri, ball, items, s0, s1, p, best, bt, bc):
     """The nearest of triangles items[s0:s1] to p if nearer than ``best``:
-    (distance, triangle), its closest point written into ``bc``; else (best, bt)."""
+    (distance, triangle), its closest point written into ``bc``; else (best, bt).
+    A triangle whose bounding ball (:func:`bounding_balls`) is farther than the best
+    so far is skipped: it cannot be nearer, so the result is the full scan's."""
     b2 = best * best
+    b = best
     for s in range(s0, s1):
         t = items[s]
+        e2 = (p[0] - ball[t, 0]) ** 2 + (p[1] - ball[t, 1]) ** 2 + (p[2] - ball[t, 2]) ** 2
+        if e2 > (b + ball[t, 3]) ** 2:
+            continue
         cx, cy, cz = closest_on_triangle(p, tri, t)
         d2 = (p[0] - cx) ** 2 + (p[1] - cy) ** 2 + (p[2] - cz) ** 2
         if d2 < b2:
             b2, bt = d2, t
+            b = math.sqrt(d2)
             bc[0], bc[1], bc[2] = cx, cy, cz
-    return (math.sqrt(b2) if bt >= 0 else best), bt
+    return (b if bt >= 0 else best), bt
 
 
 @nb.njit(cache=True, parallel=True)
-def _closest(tri, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
+def _closest(tri, ball, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
     for q in nb.prange(pts.shape[0]):
         p = pts[q]
         best = dmax
@@ -274,7 +291,7 @@ def _closest(tri, lo, cell, nb3, start, items, pts, dmax, out_d, out_t, out_c):
         out_c[q] = 0.0
         cid = bin_of(p, lo, cell, nb3)
         if cid >= 0:
-            best, bt = closest_of_items(tri, items, start[cid], start[cid + 1], p, best, bt, out_c[q])
+            best, bt = closest_of_items(tri, ball, items, start[cid], start[cid + 1], p, best, bt, out_c[q])
         out_d[q] = best
         out_t[q] = bt
 
@@ -286,7 +303,7 @@ def closest(grid: TriGrid, pts: np.ndarray, dmax: float):
     d = np.empty(len(pts))
     t = np.empty(len(pts), np.int64)
     c = np.empty((len(pts), 3))
-    _closest(grid.tri, grid.lo, grid.cell, grid.n, grid.start, grid.items, pts, dmax, d, t, c)
+    _closest(grid.tri, grid.ball, grid.lo, grid.cell, grid.n, grid.start, grid.items, pts, dmax, d, t, c)
     return d, t, c
 
 

@@ -382,11 +382,11 @@ def _candidates(tri, lo, cell, nb3, start, items, pts, cutoff, count_only, cnt, 
 
 
 @nb.njit(cache=True, parallel=True)
-def _closest_listed(tri, start, items, rows, pts, dmax, out_d, out_t, out_c):
+def _closest_listed(tri, ball, start, items, rows, pts, dmax, out_d, out_t, out_c):
     """:func:`pipeline.geometry.inside.closest` of point q over candidate row rows[q]."""
     for q in nb.prange(pts.shape[0]):
         out_c[q] = 0.0
-        out_d[q], out_t[q] = closest_of_items(tri, items, start[rows[q]], start[rows[q] + 1], pts[q],
+        out_d[q], out_t[q] = closest_of_items(tri, ball, items, start[rows[q]], start[rows[q] + 1], pts[q],
                                               dmax, -1, out_c[q])
 
 
@@ -404,7 +404,7 @@ class _NearFaces:
         self.items = np.empty(n, np.int64)
         _candidates(*args, False, cnt, self.items)
         self.start = np.concatenate([[0], np.cumsum(cnt)])
-        self.tri = grid.tri
+        self.tri, self.ball = grid.tri, grid.ball
 
     def closest(self, rows, pts, dmax):
         """Distance (capped at dmax), triangle (-1 beyond) and closest point of the
@@ -413,7 +413,7 @@ class _NearFaces:
         d = np.empty(len(pts))
         t = np.empty(len(pts), np.int64)
         c = np.empty((len(pts), 3))
-        _closest_listed(self.tri, self.start, self.items, np.ascontiguousarray(rows, np.int64), pts, dmax, d, t, c)
+        _closest_listed(self.tri, self.ball, self.start, self.items, np.ascontiguousarray(rows, np.int64), pts, dmax, d, t, c)
         return d, t, c
 
 
@@ -702,25 +702,25 @@ class _Problem:
         queried every iteration. Sets ``fixed`` (the movers put on their offset) and
         ``ray`` (there, their unit direction from the closest surface point)."""
         n = len(mov)
-        if self._xchk is None:            # no distance known yet: every mover is queried
-            self._dchk, self._xchk = np.zeros(n), x[:n].copy()
+        if self._xchk is None:            # no distance known yet (-inf): every mover is queried
+            self._dchk, self._xchk = np.full(n, -np.inf), x[:n].copy()
         d = np.empty(n)
         f = self.faces
         _bound_movers(x, x0, self.pn, self.pb, self.dx, self.near, self.pull, self.floor, self.layer, self.side, self.wall_normals,
-                      f.tri, f.start, f.items, self._dchk, self._xchk, self.thin, d, self.fixed, self.ray)
+                      f.tri, f.ball, f.start, f.items, self._dchk, self._xchk, self.thin, d, self.fixed, self.ray)
         return d
 
 
 @nb.njit(cache=True, inline="always")
-def _near_face(tri, start, items, a, p, dmax, c):
+def _near_face(tri, ball, start, items, a, p, dmax, c):
     """Distance (capped at dmax) and triangle of the closest of mover a's faces to p;
     the closest point into ``c``."""
     c[:] = 0.0
-    return closest_of_items(tri, items, start[a], start[a + 1], p, dmax, -1, c)
+    return closest_of_items(tri, ball, items, start[a], start[a + 1], p, dmax, -1, c)
 
 
 @nb.njit(cache=True, parallel=True)
-def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tri, start, items, dchk, xchk, thin,
+def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tri, ball, start, items, dchk, xchk, thin,
                   d, fixed, ray):
     """:meth:`_Problem.bound` of every mover a (rows 0..len(d)-1 of x): capped, queried
     where it may be within 0.6 dx or is in the layer, and projected (medial offset
@@ -749,7 +749,13 @@ def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tr
                 d[a] = dlow
                 continue
             p = x[a]
-            dr, t = _near_face(tri, start, items, a, p, near, c)
+            # searched below an upper bound (the last exact distance plus the distance
+            # moved): the same result as from ``near``, with fewer faces to test
+            known = 0.0 <= dchk[a] < near
+            cap = min(near, (dchk[a] + math.sqrt(moved)) * (1.0 + 1e-9) + 1e-12 * dx) if known else near
+            dr, t = _near_face(tri, ball, start, items, a, p, cap, c)
+            if t < 0:
+                dr = near
             d[a] = dr
             dchk[a] = dr
             xchk[a] = p
@@ -767,18 +773,19 @@ def _bound_movers(x, x0, pn, pb, dx, near, pull, floor, layer, side, normals, tr
             s = lowest if dr < lowest else 0.5 * dx
             for k in range(3):
                 q[k] = c[k] + s * u[k]
-            medial = _near_face(tri, start, items, a, q, near, w)[0] < s * (1.0 - 1e-7)
+            # (the medial tests only ask whether a face is nearer than s: searched below s)
+            medial = _near_face(tri, ball, start, items, a, q, s, w)[0] < s * (1.0 - 1e-7)
             if medial:                   # bisection for the medial offset on [current distance, dx/2]
                 lo, hi = min(dr, s), s
                 for _ in range(4):       # to (dx/2) / 16; lo is always a valid point
                     mid = 0.5 * (lo + hi)
                     for k in range(3):
                         q[k] = c[k] + mid * u[k]
-                    if _near_face(tri, start, items, a, q, near, w)[0] >= mid * (1.0 - 1e-7):
+                    if _near_face(tri, ball, start, items, a, q, mid, w)[0] >= mid * (1.0 - 1e-7):
                         lo = mid
                     else:
                         hi = mid
-                s, medial = _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w)
+                s, medial = _wedge(tri, ball, start, items, a, near, dx, c, u, lo, hi, q, w)
             elif pull[a] < 1.0 and dr > s and layer[a]:
                 # released layer: pulled the fraction ``pull`` of the way back to its offset
                 # (a spring; pinned is pull = 1), pushed all the way where nearer than it
@@ -822,7 +829,7 @@ def _off_patch(x, x0, pn, pb, dx, a, d):
 
 
 @nb.njit(cache=True, inline="always")
-def _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w):
+def _wedge(tri, ball, start, items, a, near, dx, c, u, lo, hi, q, w):
     """From the medial point c + lo u, move along the bisector of the two nearest
     faces towards the offset dx/2 where they form a wedge (normals < 120 deg apart:
     a concave corner, not a wall thinner than dx). Each sub-step is shorter than
@@ -830,7 +837,7 @@ def _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w):
     into q; returns (its distance, capped at dx/2; whether it is short of dx/2)."""
     for k in range(3):
         q[k] = c[k] + hi * u[k]
-    _near_face(tri, start, items, a, q, near, w)
+    _near_face(tri, ball, start, items, a, q, near, w)
     bn = 0.0
     for k in range(3):
         w[k] = q[k] - w[k]               # towards the second face's closest point, reversed
@@ -856,7 +863,7 @@ def _wedge(tri, start, items, a, near, dx, c, u, lo, hi, q, w):
             for k in range(3):
                 q[k] += step * w[k]
             rem -= step
-            dist = _near_face(tri, start, items, a, q, near, scratch)[0]
+            dist = _near_face(tri, ball, start, items, a, q, near, scratch)[0]
     return min(dist, 0.5 * dx), dist < 0.5 * dx * (1.0 - 1e-3)
 
 
