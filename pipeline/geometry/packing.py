@@ -103,26 +103,41 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   any run of the order; next to a (100) face at any offset, one layer per area on
   each side. A member farther than dx jumps to its offset point (beside it, like the
   particles that change sides), a particle within dx that is not one is an ordinary
-  mover, and the sides are dithered among the members. At thinner walls the members
+  mover, and the sides are dithered among the members. A particle beyond dx whose
+  offset point is not clean (below) stays out, its share carried on; one within dx
+  that cannot change sides (its other offset not clean: at a facet edge, in a
+  corner) is in the error diffusion like the others and keeps its side. Until
+  2026-12-22 those were members by distance, outside the error diffusion: on the
+  test pipe (48 facets 1.3 dx wide) the wall particles beside the edges, 20 per
+  lattice plane where the slab held 14.5 layers' worth, put the wall layer 8 % over
+  its volume's count (kernel sum +5.5e-3 mean). At thinner walls the members
   stay the particles within dx: there a cube beyond one face's slab lies in the
   other's, and the free thin-wall layers (below) settle what is left. Not the default
-  (the members by distance): the paper geometry at its dx then takes 184 iterations
-  instead of 153 (released at 137), 31 min 48 s on 2 cores, over the issue's 30 min
-  (20.33 GiB). Against the members by distance (max kernel-sum spread, RMS in
-  brackets): paper geometry at its dx (benchmarks/results/preprocess_paper_dx_20261222_members.json),
-  interior ring 1.67e-2 (8.3e-4) -> 8.0e-3 (5.5e-4), near-wall fluid 4.50e-2
-  (1.76e-3) -> 3.8e-3 (5.6e-4), wall layer 5.14e-2 (5.86e-3) -> 7.9e-3 (2.1e-3),
-  beside the patches 1.60e-2 (1.31e-3) -> 1.01e-2 (9.1e-4), surface distance 0.037
-  -> 0.018 dx (wall layer), 293,870 members from beyond dx
-  and 292,732 particles within dx left out of 2,587,505 members; tiny nozzle (2-dx
-  walls, so mostly the thicker walls and the cavity) interior 3.5e-3 -> 2.7e-3, near
-  wall 4.2e-3 -> 3.3e-3, wall layer 4.0e-3 -> 3.7e-3, beside the patches 6.7e-3 ->
-  6.3e-3, 194 -> 220 iterations, after 100 quiescent steps gas 1.13e-2 -> 9.8e-3 c,
-  liquid 3.0e-3 -> 1.7e-3 c (max); octagon near-wall fluid 6.7e-2 -> 3.2e-3, wall
-  layer 6.6e-2 -> 1.8e-2, surface distance 0.12 -> 0.024 dx; a 45-gon of 21-dx facets
-  1 to 45 deg off the lattice, near wall 1.10e-2 -> 2.5e-3, wall layer 1.00e-2 ->
-  4.8e-3; the test pipe (radius 10 dx) is the exception: wall layer 5.3e-3 -> 8.6e-3,
-  beside the patches 9.2e-3 -> 1.01e-2.
+  (the members by distance, bit for bit as before): the paper geometry at its dx
+  takes 184 iterations instead of 153 (released at 137), 31 min 48 s on 2 cores on a
+  quiet morning (edges outside, benchmarks/results/preprocess_paper_dx_20261222_members.json),
+  over the issue's 30 min (20.33 GiB). Against the members by distance (max
+  kernel-sum spread, RMS in brackets), edges in (edges outside in braces): paper
+  geometry at its dx (..._20261222_members_edges.json; 49 min 39 s on a slow day,
+  14.4 s an iteration against 9.0, not a budget figure), interior ring 1.67e-2
+  (8.3e-4) -> 7.1e-3 (5.6e-4) {8.0e-3}, near-wall fluid 4.50e-2 (1.76e-3) -> 7.0e-3
+  (5.7e-4) {3.8e-3}, wall layer 5.14e-2 (5.86e-3) -> 9.3e-3 (2.1e-3) {7.9e-3},
+  beside the patches 1.60e-2 (1.31e-3) -> 9.0e-3 (9.2e-4) {1.01e-2}, surface
+  distance 0.037 -> 0.019 dx (wall layer), 296,048 members from beyond dx and
+  294,473 particles within dx left out of 2,587,942 members; tiny nozzle (2-dx
+  walls, so mostly the thicker walls and the cavity) interior 3.5e-3 -> 3.3e-3
+  {2.7e-3}, near wall 4.2e-3 -> 2.8e-3 {3.3e-3}, wall layer 4.0e-3 -> 3.4e-3
+  {3.7e-3}, beside the patches 6.7e-3 -> 7.6e-3 {6.3e-3}, 194 -> 204 {220}
+  iterations, after 100 quiescent steps gas 1.13e-2 -> 9.5e-3 {9.8e-3} c, liquid
+  3.0e-3 -> 1.4e-3 {1.7e-3} c (max; packing_quiescent_20261222_members_edges.json);
+  test pipe interior 4.1e-3 -> 3.1e-3, near wall 4.8e-3 -> 3.2e-3, wall layer 5.3e-3
+  -> 2.9e-3 {8.6e-3}, beside the patches 9.2e-3 -> 6.2e-3 {1.01e-2}; octagon
+  near-wall fluid 6.7e-2 -> 3.0e-3 {3.2e-3}, wall layer 6.6e-2 -> 7.4e-3 {1.8e-2},
+  surface distance 0.12 -> 0.020 dx; test coax (a 1.8-dx wall, so its thin-wall
+  layers) interior 3.9e-3 -> 2.3e-3, near wall 8.3e-3 -> 2.2e-3, wall layer 8.0e-3
+  -> 2.9e-3, beside the patches 9.8e-3 -> 5.0e-3, 149 -> 299 iterations; a 45-gon
+  of 21-dx facets 1 to 45 deg off the lattice (edges outside) near wall 1.10e-2 ->
+  2.5e-3, wall layer 1.00e-2 -> 4.8e-3.
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
@@ -584,11 +599,14 @@ class _Problem:
         any run matches its fluid volume to within one particle. A member farther
         than dx jumps to its offset dx/2, one that changes sides to the offset on
         the other side, LAND_SHIFT dx beside that point along the face (a direction
-        drawn from ``seed``). All this only where both offsets are clean (at dx/2
-        from every face: not in a wall thinner than dx nor in a corner) and the
-        landing point at dx/2 from every permeable patch (``perm``: their faces, or
-        None); elsewhere, and everywhere with ``members`` False, the members are the
-        particles within dx. Returns the
+        drawn from ``seed``). A jump only to a clean offset (at dx/2 from every face:
+        not in a wall thinner than dx, at a facet edge nor in a corner, and from
+        every permeable patch, ``perm``: their faces, or None): a member beyond dx
+        needs its own, a change of sides both; the others keep their place and
+        carry their share on. At walls thinner than THIN_WALL dx, and everywhere
+        with ``members`` False, the members are the particles within dx (then the
+        sides only over those with both offsets clean, as before the members were
+        dithered). Returns the
         particles that jump, their landing points, whether each changes sides, the
         counts and the membership of ``a``."""
         dx = self.dx
@@ -605,8 +623,7 @@ class _Problem:
         side = np.where(was, -1.0, 1.0)[:, None]
         own, other = c + 0.5 * dx * side * nrm, c - 0.5 * dx * side * nrm
         x = ps.x[a]
-        member = np.linalg.norm(x - c, axis=1) < dx
-        clean = clear(own) & clear(other)
+        ok_own, ok_other = clear(own), clear(other)
         # at a wall thinner than THIN_WALL dx a cube beyond one face's slab lies in the
         # other's: there the members are the particles within dx, as the thin walls'
         # free layers expect (_thin_walls)
@@ -614,31 +631,32 @@ class _Problem:
         if members:
             q = c + 0.5 * THIN_WALL * dx * nrm
             thick = closest(grid, q, cut)[0] >= 0.5 * THIN_WALL * dx * (1.0 - 1e-7)
-        k = np.flatnonzero(clean)
-        nrm, own, other, was = nrm[k], own[k], other[k], was[k]
         n = np.ascontiguousarray(nrm)
-        s = np.einsum("ij,ij->i", x[k] - c[k], nrm) / dx   # from the face's plane, + out of the fluid
+        s = np.einsum("ij,ij->i", x - c, nrm) / dx         # from the face's plane, + out of the fluid
         phi = _fluid_fraction(s, n)                         # the cube's fraction on the fluid side
-        key = np.round((x[k] - x[k].min(0)) / dx).astype(np.int64)
-        order = np.lexsort((_morton(key), t[k]))
+        key = np.round((x - x.min(0)) / dx).astype(np.int64)
+        order = np.lexsort((_morton(key), t))
         # (a lattice plane at dx from a face parallel to it, within round-off, jumps
         # beside its offset point: projected, it would land on the next plane's point)
-        inner = (np.linalg.norm(x - c, axis=1) < dx * (1.0 - 1e-6 if members else 1.0))[k]
+        inner = np.linalg.norm(x - c, axis=1) < dx * (1.0 - 1e-6 if members else 1.0)
         # members: at thick walls by error diffusion of w, the cube's fraction in the slab
         # |sigma| < dx (sigma the signed distance, + out of the fluid), so that the layer
-        # holds the slab's volume / dx^3 in any run of the order; at thin ones the
-        # particles within dx
+        # holds the slab's volume / dx^3 in any run of the order (a particle beyond dx
+        # whose offset point is not clean stays out, its share carried on); at thin ones
+        # the particles within dx
         mem = inner.copy()
-        th = order[thick[k][order]]
+        th = order[thick[order]]
         w = _fluid_fraction(s[th] - 1.0, n[th]) - _fluid_fraction(s[th] + 1.0, n[th])
-        mem[th] = _error_diffusion(w, np.full(len(th), -1, np.int8))
-        member[k] = mem
-        # sides by error diffusion of phi: free for the members the surface cuts (they
-        # jump < 0.87 + 0.5 + LAND_SHIFT dx), kept by the others (members by distance:
-        # all free, as before the members were dithered)
-        free = mem & inner & (((phi > 0.0) & (phi < 1.0)) | (not members))
-        fluid = np.empty(len(k), bool)
-        fluid[order] = _error_diffusion(phi[order], np.where(free, -1, was).astype(np.int8)[order])
+        mem[th] = _error_diffusion(w, np.where(inner[th] | ok_own[th], -1, 0).astype(np.int8))
+        # sides by error diffusion of phi: free for the members within dx that the surface
+        # cuts (they jump < 0.87 + 0.5 + LAND_SHIFT dx) with both offsets clean, kept by
+        # the others, their share carried on; with the members by distance all those
+        # within dx are free and the others left out, as before the members were dithered
+        clean = ok_own & ok_other
+        free = mem & inner & clean & (((phi > 0.0) & (phi < 1.0)) | (not members))
+        rows = order if members else order[clean[order]]
+        fluid = was.copy()
+        fluid[rows] = _error_diffusion(phi[rows], np.where(free, -1, was).astype(np.int8)[rows])
         flip = fluid != was
         go = flip | (mem & ~inner)
         land = np.where(flip[:, None], other, own)[go]
@@ -654,12 +672,12 @@ class _Problem:
             q = land[todo] + sign * v[todo]
             ok = clear(q)
             land[todo[ok]] = q[ok]
-        return a[k[go]], land, flip[go], {
-            "layer_particles": int(member.sum()), "slab_candidates": len(a),
+        return a[go], land, flip[go], {
+            "layer_particles": int(mem.sum()), "slab_candidates": len(a),
             "members_beyond_dx": int((mem & ~inner).sum()), "within_dx_not_members": int((inner & ~mem).sum()),
             "fluid_to_wall": int((flip & was).sum()), "wall_to_fluid": int((flip & ~was).sum()),
-            "fluid_count_minus_volume_lattice": float(was.sum() - phi.sum()),
-            "fluid_count_minus_volume_dithered": float(fluid.sum() - phi.sum())}, member
+            "fluid_count_minus_volume_lattice": float(was[rows].sum() - phi[rows].sum()),
+            "fluid_count_minus_volume_dithered": float(fluid[rows].sum() - phi[rows].sum())}, mem
 
     def apply_dither(self, x):
         """Move the dithered particles to their offset point (positions ``x``), those
