@@ -106,38 +106,43 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   mover, and the sides are dithered among the members. A particle beyond dx whose
   offset point is not clean (below) stays out, its share carried on; one within dx
   that cannot change sides (its other offset not clean: at a facet edge, in a
-  corner) is in the error diffusion like the others and keeps its side. Until
-  2026-12-22 those were members by distance, outside the error diffusion: on the
-  test pipe (48 facets 1.3 dx wide) the wall particles beside the edges, 20 per
-  lattice plane where the slab held 14.5 layers' worth, put the wall layer 8 % over
-  its volume's count (kernel sum +5.5e-3 mean). At thinner walls the members
-  stay the particles within dx: there a cube beyond one face's slab lies in the
-  other's, and the free thin-wall layers (below) settle what is left. Not the default
-  (the members by distance, bit for bit as before): the paper geometry at its dx
-  takes 184 iterations instead of 153 (released at 137), 31 min 48 s on 2 cores on a
-  quiet morning (edges outside, benchmarks/results/preprocess_paper_dx_20261222_members.json),
-  over the issue's 30 min (20.33 GiB). Against the members by distance (max
-  kernel-sum spread, RMS in brackets), edges in (edges outside in braces): paper
-  geometry at its dx (..._20261222_members_edges.json; 49 min 39 s on a slow day,
-  14.4 s an iteration against 9.0, not a budget figure), interior ring 1.67e-2
-  (8.3e-4) -> 7.1e-3 (5.6e-4) {8.0e-3}, near-wall fluid 4.50e-2 (1.76e-3) -> 7.0e-3
-  (5.7e-4) {3.8e-3}, wall layer 5.14e-2 (5.86e-3) -> 9.3e-3 (2.1e-3) {7.9e-3},
-  beside the patches 1.60e-2 (1.31e-3) -> 9.0e-3 (9.2e-4) {1.01e-2}, surface
-  distance 0.037 -> 0.019 dx (wall layer), 296,048 members from beyond dx and
-  294,473 particles within dx left out of 2,587,942 members; tiny nozzle (2-dx
-  walls, so mostly the thicker walls and the cavity) interior 3.5e-3 -> 3.3e-3
-  {2.7e-3}, near wall 4.2e-3 -> 2.8e-3 {3.3e-3}, wall layer 4.0e-3 -> 3.4e-3
-  {3.7e-3}, beside the patches 6.7e-3 -> 7.6e-3 {6.3e-3}, 194 -> 204 {220}
-  iterations, after 100 quiescent steps gas 1.13e-2 -> 9.5e-3 {9.8e-3} c, liquid
-  3.0e-3 -> 1.4e-3 {1.7e-3} c (max; packing_quiescent_20261222_members_edges.json);
-  test pipe interior 4.1e-3 -> 3.1e-3, near wall 4.8e-3 -> 3.2e-3, wall layer 5.3e-3
-  -> 2.9e-3 {8.6e-3}, beside the patches 9.2e-3 -> 6.2e-3 {1.01e-2}; octagon
-  near-wall fluid 6.7e-2 -> 3.0e-3 {3.2e-3}, wall layer 6.6e-2 -> 7.4e-3 {1.8e-2},
-  surface distance 0.12 -> 0.020 dx; test coax (a 1.8-dx wall, so its thin-wall
-  layers) interior 3.9e-3 -> 2.3e-3, near wall 8.3e-3 -> 2.2e-3, wall layer 8.0e-3
-  -> 2.9e-3, beside the patches 9.8e-3 -> 5.0e-3, 149 -> 299 iterations; a 45-gon
-  of 21-dx facets 1 to 45 deg off the lattice (edges outside) near wall 1.10e-2 ->
-  2.5e-3, wall layer 1.00e-2 -> 4.8e-3.
+  corner) is in the members' error diffusion like the others and keeps its side;
+  the sides' error diffusion stays over the particles with both offsets clean (a
+  cube at a thin wall or in a corner has other faces than its closest one, so phi is
+  not its fluid fraction: with those in the sides too, the paper geometry at 0.1 mm
+  went to near wall / wall layer / patches max 1.18e-2 / 1.42e-2 / 2.07e-2). Until
+  2026-12-22 the particles at edges and corners were members by distance, outside
+  the error diffusion: on the test pipe (48 facets 1.3 dx wide) the wall particles
+  beside the edges, 20 per lattice plane where the slab held 14.5 layers' worth, put
+  the wall layer 8 % over its volume's count (kernel sum +5.5e-3 mean). At thinner
+  walls the members stay the particles within dx: there a cube beyond one face's
+  slab lies in the other's, and the free thin-wall layers (below) settle what is
+  left. Not the default (the members by distance, bit for bit as before): the paper
+  geometry at its dx takes 184 iterations instead of 153 (released at 137), 31 min
+  48 s on 2 cores on a quiet morning (edges outside,
+  benchmarks/results/preprocess_paper_dx_20261222_members.json), over the issue's 30
+  min (20.33 GiB). Against the members by distance (max kernel-sum spread, RMS in
+  brackets; edges outside in braces): paper geometry at its dx, edges outside only,
+  interior ring 1.67e-2 (8.3e-4) -> {8.0e-3 (5.5e-4)}, near-wall fluid 4.50e-2
+  (1.76e-3) -> {3.8e-3 (5.6e-4)}, wall layer 5.14e-2 (5.86e-3) -> {7.9e-3 (2.1e-3)},
+  beside the patches 1.60e-2 (1.31e-3) -> {1.01e-2 (9.1e-4)}, surface distance 0.037
+  -> {0.018} dx (wall layer), {293,870} members from beyond dx and {292,732}
+  particles within dx left out of {2,587,505} members (with the edges in the sides
+  too, ..._20261222_members_edges_sides.json: 7.1e-3, 7.0e-3, 9.3e-3, 9.0e-3); paper
+  geometry at 0.1 mm (1-dx walls; ..._paper_geometry_0.1mm_20261222_members_edges.json) 7.3e-3 -> 5.0e-3 {5.1e-3}, 6.9e-3 -> 5.7e-3
+  {5.2e-3}, 1.20e-2 -> 7.7e-3 {7.1e-3}, 8.0e-3 -> 7.4e-3 {6.7e-3}, 191 {190}
+  iterations; tiny nozzle (2-dx walls, so mostly the thicker walls and the cavity)
+  interior 3.5e-3 -> 3.0e-3 {2.7e-3}, near wall 4.2e-3 -> 3.0e-3 {3.3e-3}, wall layer
+  4.0e-3 -> 3.3e-3 {3.7e-3}, beside the patches 6.7e-3 -> 6.4e-3 {6.3e-3}, 194 -> 212
+  {220} iterations, after 100 quiescent steps (max) gas 1.13e-2 -> 9.6e-3 {9.8e-3} c,
+  liquid 3.0e-3 -> 1.8e-3 {1.7e-3} c; test pipe interior 4.0e-3 -> 3.5e-3, near wall 4.8e-3
+  -> 3.4e-3, wall layer 5.3e-3 -> 3.0e-3 {8.6e-3}, beside the patches 9.2e-3 -> 5.4e-3
+  {1.01e-2}; octagon near-wall fluid 6.7e-2 -> 3.7e-3 {3.2e-3}, wall layer 6.6e-2 ->
+  7.6e-3 {1.8e-2}, surface distance 0.12 -> 0.023 dx; test coax (a 1.8-dx wall, so
+  its thin-wall layers) interior 3.9e-3 -> 2.7e-3, near wall 8.3e-3 -> 4.1e-3, wall
+  layer 8.0e-3 -> 3.9e-3, beside the patches 9.8e-3 -> 5.7e-3, 149 -> 241
+  iterations; a 45-gon of 21-dx facets 1 to 45 deg off the lattice, edges outside,
+  near wall 1.10e-2 -> {2.5e-3}, wall layer 1.00e-2 -> {4.8e-3}.
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
@@ -648,13 +653,14 @@ class _Problem:
         th = order[thick[order]]
         w = _fluid_fraction(s[th] - 1.0, n[th]) - _fluid_fraction(s[th] + 1.0, n[th])
         mem[th] = _error_diffusion(w, np.where(inner[th] | ok_own[th], -1, 0).astype(np.int8))
-        # sides by error diffusion of phi: free for the members within dx that the surface
-        # cuts (they jump < 0.87 + 0.5 + LAND_SHIFT dx) with both offsets clean, kept by
-        # the others, their share carried on; with the members by distance all those
-        # within dx are free and the others left out, as before the members were dithered
+        # sides by error diffusion of phi over the particles with both offsets clean (a
+        # cube at a thin wall or in a corner has other faces than its closest one, and
+        # its phi is not its fluid fraction): free for the members within dx that the
+        # surface cuts (they jump < 0.87 + 0.5 + LAND_SHIFT dx), kept by the others, their
+        # share carried on; with the members by distance all those within dx are free
         clean = ok_own & ok_other
-        free = mem & inner & clean & (((phi > 0.0) & (phi < 1.0)) | (not members))
-        rows = order if members else order[clean[order]]
+        free = mem & inner & (((phi > 0.0) & (phi < 1.0)) | (not members))
+        rows = order[clean[order]]
         fluid = was.copy()
         fluid[rows] = _error_diffusion(phi[rows], np.where(free, -1, was).astype(np.int8)[rows])
         flip = fluid != was

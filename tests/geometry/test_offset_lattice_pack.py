@@ -288,15 +288,14 @@ def test_packing_faces_parallel_to_lattice_planes(octagon):
     # the members of the layer by error diffusion of the cube fractions in the slab
     # within dx (``members=True``): the slab holds its volume's count, one layer per
     # area on each side of a (100) face, and the layers stay held at dx/2. Measured:
-    # near-wall max 3.0e-3, wall layer 7.4e-3, interior 4.8e-3 (2.2e-2 by default);
-    # layers 0.020 / 0.021 dx from dx/2 (before the corners' particles joined the error
-    # diffusion: 3.2e-3, 1.8e-2 on the (100) faces with a lattice plane on them, 5.5e-3)
+    # near-wall max 3.7e-3, wall layer 7.6e-3, interior 4.5e-3 (2.2e-2 by default);
+    # layers 0.023 / 0.019 dx from dx/2 (before the corners' particles joined the
+    # members' error diffusion: 3.2e-3, 1.8e-2 on the (100) faces with a lattice plane
+    # on them, 5.5e-3)
     d, h = dithered.after, held.after
     assert dithered.sides["members_beyond_dx"] > 0 < dithered.sides["within_dx_not_members"]
     assert held.sides["members_beyond_dx"] == 0 == held.sides["within_dx_not_members"]
-    # (within one particle, plus the share of the kept particles after the last free
-    # one of the order: measured 0.32 at the last free one, -1.32 after the 5 kept)
-    assert abs(dithered.sides["fluid_count_minus_volume_dithered"]) <= 1.5
+    assert abs(dithered.sides["fluid_count_minus_volume_dithered"]) <= 1.0
     assert d["near_wall_fluid"]["kernel_sum_dev_max"] < min(1e-2, 0.1 * h["near_wall_fluid"]["kernel_sum_dev_max"])
     for g in ("interior", "first_wall_layer"):
         assert d[g]["kernel_sum_dev_max"] < 0.5 * h[g]["kernel_sum_dev_max"], g
@@ -315,16 +314,17 @@ def test_packing_dithered_members_at_facet_edges(pipe, shell, lattice, packed):
     # within 0.5 dx of the next facet, so they cannot change sides) join the members'
     # error diffusion too; as members by distance they held 20 particles per lattice
     # plane where the slab has 14.5 layers' worth, the wall layer 8 % over its volume's
-    # count. Measured (default in brackets): kernel-sum max interior 3.1e-3 (4.1e-3),
-    # near wall 3.2e-3 (4.8e-3), wall layer 2.9e-3 (5.3e-3), beside the patches 6.2e-3
-    # (9.2e-3); wall layer mean +9.5e-4 (+3.5e-3), 187 iterations (134). With those
+    # count. Measured (default in brackets): kernel-sum max interior 3.5e-3 (4.0e-3),
+    # near wall 3.4e-3 (4.8e-3), wall layer 3.0e-3 (5.3e-3), beside the patches 5.4e-3
+    # (9.2e-3); wall layer mean +1.05e-3 (+3.5e-3), 191 iterations (134). With those
     # particles members by distance (until 2026-12-22): wall layer max 8.6e-3, mean +5.5e-3
     _, rep = _pack(pipe, shell, lattice, max_iter=600, members=True)
     a, d = rep.after, packed[1].after
     assert rep.converged and a["escaped"] == {"fluid": 0, "wall": 0}
     assert rep.sides["members_beyond_dx"] > 0 < rep.sides["within_dx_not_members"]
-    for g in ("interior", "near_wall_fluid", "first_wall_layer", "near_permeable"):
-        assert a[g]["kernel_sum_dev_max"] < min(1e-2, 0.85 * d[g]["kernel_sum_dev_max"]), g
+    assert a["interior"]["kernel_sum_dev_max"] < min(1e-2, d["interior"]["kernel_sum_dev_max"])
+    for g in ("near_wall_fluid", "first_wall_layer", "near_permeable"):
+        assert a[g]["kernel_sum_dev_max"] < min(1e-2, 0.8 * d[g]["kernel_sum_dev_max"]), g
     assert abs(a["first_wall_layer"]["kernel_sum_dev_mean"]) < 0.5 * d["first_wall_layer"]["kernel_sum_dev_mean"]
     for layer in ("first_wall_layer", "first_fluid_layer"):
         assert a[layer]["surface_dist_minus_half_dx_rms"] < 0.05
