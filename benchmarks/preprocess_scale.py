@@ -18,7 +18,9 @@ packing's band R + dx on a quiet machine: results/preprocess_paper_dx_20261222_b
 the band R the same morning 25 min 34 s, 19.93 GiB: ..._20261222_835bed7.json; 19 min 18 s
 at f466a75 on a faster day: ..._20261217_f466a75.json); with `--members dithered` (the
 surface layer's members by error diffusion) 31 min 48 s, 20.33 GiB, 184 iterations at 9.0 s:
-..._20261222_members.json.
+..._20261222_members.json; a variant with the particles at facet edges in the members' and
+the sides' error diffusion, not kept, 49 min 39 s on a slow afternoon (14.4 s an iteration,
+the lattice 74 s against 66 s; not a budget figure): ..._20261222_members_edges_sides.json.
 """
 
 from __future__ import annotations
