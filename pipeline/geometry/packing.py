@@ -129,9 +129,9 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   -> {0.018} dx (wall layer), {293,870} members from beyond dx and {292,732}
   particles within dx left out of {2,587,505} members (with the edges in the sides
   too, ..._20261222_members_edges_sides.json: 7.1e-3, 7.0e-3, 9.3e-3, 9.0e-3); paper
-  geometry at 0.1 mm (1-dx walls; ..._paper_geometry_0.1mm_20261222_members_edges.json) 7.3e-3 -> 5.0e-3 {5.1e-3}, 6.9e-3 -> 5.7e-3
-  {5.2e-3}, 1.20e-2 -> 7.7e-3 {7.1e-3}, 8.0e-3 -> 7.4e-3 {6.7e-3}, 191 {190}
-  iterations; tiny nozzle (2-dx walls, so mostly the thicker walls and the cavity)
+  geometry at 0.1 mm (1-dx walls; ..._paper_geometry_0.1mm_20261222_members_edges.json)
+  7.3e-3 -> 5.0e-3 {5.1e-3}, 6.9e-3 -> 5.7e-3 {5.2e-3}, 1.20e-2 -> 7.7e-3 {7.1e-3},
+  8.0e-3 -> 7.4e-3 {6.7e-3}, 191 {190} iterations; tiny nozzle (2-dx walls, so mostly the thicker walls and the cavity)
   interior 3.5e-3 -> 3.0e-3 {2.7e-3}, near wall 4.2e-3 -> 3.0e-3 {3.3e-3}, wall layer
   4.0e-3 -> 3.3e-3 {3.7e-3}, beside the patches 6.7e-3 -> 6.4e-3 {6.3e-3}, 194 -> 212
   {220} iterations, after 100 quiescent steps (max) gas 1.13e-2 -> 9.6e-3 {9.8e-3} c,
