@@ -10,7 +10,10 @@ The scene is run as it is, except that every inlet's velocity is ~0 and surface
 tension is off (the liquid sheet's initial shape is not a capillary equilibrium), so
 any motion comes from the start's density (kernel-sum) noise and the wall aliasing.
 Reported per phase: max and RMS |u| of the fluid after ``steps`` steps, over that
-phase's speed of sound.
+phase's speed of sound. ``--p-back P`` runs it at another background pressure (every
+phase's, and the outlets' pressure): the background pressure turns the packing's
+zero-order residual h |sum_j V_j grad W_ij| into a force, so this separates that part of
+the spurious velocity from the part of the kernel-sum noise (docs/packing.md).
 """
 
 from __future__ import annotations
@@ -27,22 +30,30 @@ import numpy as np
 U_REST = 1e-6
 
 
-def quiescent_overrides(scene_path: Path, particles: Path) -> dict:
+def quiescent_overrides(scene_path: Path, particles: Path, p_back: float | None = None) -> dict:
+    """``p_back``: every phase's background pressure and the outlets' pressure set to it
+    (the scene's own when None)."""
     from pipeline.scene import load_scene
-    bounds = [b.model_dump(exclude_none=True) for b in load_scene(scene_path).boundaries]
+    scene = load_scene(scene_path)
+    bounds = [b.model_dump(exclude_none=True) for b in scene.boundaries]
     for b in bounds:
         if b["type"] == "inlet":
             b["velocity"].update(U=U_REST, swirl=0.0)
-    return {"boundaries": bounds, "physics": {"surface_tension": False},
+        elif b["type"] == "outlet" and p_back is not None:
+            b["pressure"] = p_back
+    over = {"boundaries": bounds, "physics": {"surface_tension": False},
             "initial": {"fill": "file", "path": str(Path(particles).resolve())}}
+    if p_back is not None:
+        over["phases"] = [dict(ph.model_dump(exclude_none=True), p_back=p_back) for ph in scene.phases]
+    return over
 
 
-def one(scene_path: Path, particles: Path, steps: int) -> dict:
+def one(scene_path: Path, particles: Path, steps: int, p_back: float | None = None) -> dict:
     from pipeline.scene import load_scene
     from pipeline.solve import solve
     from solver.io import read_snapshot
     from solver.particles import Kind
-    over = quiescent_overrides(scene_path, particles)
+    over = quiescent_overrides(scene_path, particles, p_back)
     scene = load_scene(scene_path, over)
     with tempfile.TemporaryDirectory() as d:
         t = time.perf_counter()
@@ -72,11 +83,14 @@ def main():
     p.add_argument("--lattice", required=True)
     p.add_argument("--packed", required=True)
     p.add_argument("--steps", type=int, default=100)
+    p.add_argument("--p-back", type=float, default=None,
+                   help="background pressure of every phase and the outlets' pressure [Pa] (default: the scene's)")
     p.add_argument("--out", default="packing_quiescent.json")
     a = p.parse_args()
     res = {"scene": a.scene, "target": "u_max < 1e-3 c after 100 steps (validation-data.md 3.5)",
-           "lattice": one(Path(a.scene), Path(a.lattice), a.steps),
-           "packed": one(Path(a.scene), Path(a.packed), a.steps)}
+           "p_back": a.p_back,
+           "lattice": one(Path(a.scene), Path(a.lattice), a.steps, a.p_back),
+           "packed": one(Path(a.scene), Path(a.packed), a.steps, a.p_back)}
     from solver.io import write_json_atomic
     write_json_atomic(a.out, res)
     for k in ("lattice", "packed"):

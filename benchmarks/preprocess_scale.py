@@ -13,14 +13,10 @@ EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx
 peak = lattice memory + packing extra.
 
 The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --converge-dx
-3.333e-5 --converge-iter 300` measures it directly (27 min 17 s, 20.24 GiB peak with the
-packing's band R + dx on a quiet machine: results/preprocess_paper_dx_20261222_band4.json;
-the band R the same morning 25 min 34 s, 19.93 GiB: ..._20261222_835bed7.json; 19 min 18 s
-at f466a75 on a faster day: ..._20261217_f466a75.json); with `--members dithered` (the
-surface layer's members by error diffusion) 31 min 48 s, 20.33 GiB, 184 iterations at 9.0 s:
-..._20261222_members.json; a variant with the particles at facet edges in the members' and
-the sides' error diffusion, not kept, 49 min 39 s on a slow afternoon (14.4 s an iteration,
-the lattice 74 s against 66 s; not a budget figure): ..._20261222_members_edges_sides.json.
+3.333e-5 --converge-iter 300` measures it directly (27 min 17 s, 20.24 GiB peak, by
+distance on a quiet morning: results/preprocess_paper_dx_20261222_band4.json; with
+`--members dithered` 184 iterations instead of 153: results/..._20261222_members_edges.json).
+Every run and the machine's speed that day are in docs/packing.md, "Scale".
 """
 
 from __future__ import annotations
@@ -147,6 +143,7 @@ def main():
         print(f"dx {dx:g}: {runs[-1]['counts']['total']} particles, lattice {runs[-1]['lattice_s']:.1f} s, "
               f"pack {runs[-1].get('pack_s', 0):.1f} s, peak {runs[-1]['peak_rss_GiB']:.2f} GiB", flush=True)
     from solver.io import write_json_atomic
+    full_size = abs(min(a.dx) / PAPER_DX - 1.0) < 0.01
     full_iter = a.full_iter
     conv = [r for r in runs if r["dx"] == a.converge_dx and r.get("pack_converged")]
     if conv:
@@ -155,7 +152,9 @@ def main():
                               "extrapolated_to_paper_dx": extrapolate(runs, full_iter),
                               "iterations_from": (f"converged run at dx = {a.converge_dx:g}" if conv
                                                   else "assumed (--full-iter)"),
-                              "note": "extrapolated, not measured: the full size was not run"})
+                              "note": ("measured: the finest run is at the paper's dx" if full_size
+                                       else "extrapolated, not measured: the full size was not run"),
+                              "loadavg_end": Path("/proc/loadavg").read_text().split()[:3]})
 
 
 if __name__ == "__main__":
