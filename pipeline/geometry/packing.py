@@ -5,7 +5,9 @@ lattice's staircase (Dauch et al. 2017, CAD2SPH; paper section 3).
 Method: the particle packing of Colagrossi et al. (2012) with the frozen outer
 particles and the surface-projected boundary layer of Negi & Ramachandran (2021),
 run as one coupled body of fluid and wall particles (the "complex" relaxation of
-SPHinXsys, Zhu, Zhang & Adams 2021):
+SPHinXsys, Zhu, Zhang & Adams 2021). What each rule was measured to do, on the test
+meshes, the tiny nozzle and the paper geometry, and the variants tried and dropped,
+are in docs/packing.md.
 
 * **Force.** A uniform repulsive background pressure gives the acceleration
   -(p_b / rho) sum_j V_j grad_i W_ij = -p_b grad Gamma_i with Gamma_i = sum_j V_j W_ij,
@@ -21,247 +23,112 @@ SPHinXsys, Zhu, Zhang & Adams 2021):
   each iteration and walked without a stored neighbour list) are used.
 * **Who moves.** Fluid closer than ``band`` (default R + dx) to a wall face and wall
   particles closer than R - dx; everything else is frozen (Negi's frozen
-  container; here the interior fluid lattice, the outermost wall layer, the markers
-  and buffers of the permeable patches with the wall beside the buffers, beyond the
+  container: the interior fluid lattice, the outermost wall layer, the markers and
+  buffers of the permeable patches with the wall beside the buffers, beyond the
   patch's plane, since the inflow copies the buffers upstream and so keeps their
   lattice, and the empty lattice points beyond the shell, added for the packing
   only). Frozen particles complete every moving particle's kernel support, so no
   free surface drives the packing. The band is one layer wider than the wall's
-  support R (= 3h): where the band meets the frozen lattice, what is left of the
-  surface layers' uneven spread is shared by one more layer. Band R + dx against R
-  (2026-12-22), kernel-sum max (RMS) of the fluid beyond R: tiny nozzle 3.5e-3
-  (4.0e-4) against 5.0e-3 (6.2e-4), 194 / 199 iterations, 8 % more movers, the
-  other groups and the quiescent start within 10 %; test pipe 4.1e-3 / 5.8e-3; paper
-  geometry at its dx 1.67e-2 (8.3e-4) against 1.52e-2 (1.20e-3), near-wall fluid
-  4.50e-2 (1.76e-3) against 4.09e-2 (1.95e-3), 7.46 M movers instead of 6.16 M,
-  27 min 17 s instead of 25 min 34 s on 2 cores
-  (benchmarks/results/preprocess_paper_dx_20261222_band4.json): there the largest
-  sums are those of the facets parallel to a lattice plane (below, "Floor"), which
-  the band does not change. The movers within R + 2 dx of a patch keep at
-  least half their distance to its plane (they slide along it; they never reach
-  the buffers). Until 2026-12-17 everything within R + 2 dx of a patch was frozen
-  and left out of the metrics: on the tiny nozzle its aliased walls (the inlets sit
-  3 dx before the converging ducts) drove the quiescent start's largest spurious
-  velocities; packed, the liquid's max |u| after 100 steps fell from 7.0e-3 c to
-  2.1e-3 c (gas 1.60e-2 c -> 1.38e-2 c).
+  support R (= 3h), so that where it meets the frozen lattice one more layer shares
+  what is left of the surface layers' uneven spread. The movers within R + 2 dx of a
+  patch keep at least half their distance to its plane (they slide along it and
+  never reach the buffers).
 * **Surface layer (Negi & Ramachandran 2021, boundary particles).** The slab
   within dx of a wall face holds one layer's worth of volume per area (dx^-2) on
   each side; its members (below, "Members") are projected onto the surface offset
   by dx/2 on their own side and slide along it (pinned phase);
   the other moving particles are kept at >= dx/2 from the surface (SPHinXsys
-  surface bounding). Where the volume is thinner than dx (nozzle walls of 0.1 mm
-  at dx = 0.2 mm) the offset is limited to the medial surface: along the ray from
-  the closest surface point, the largest offset s <= dx/2 at which that point is
-  still the closest (bisection), so a particle is never pushed through the
-  opposite face.
+  surface bounding). Where the volume is thinner than dx the offset is limited to
+  the medial surface: along the ray from the closest surface point, the largest
+  offset s <= dx/2 at which that point is still the closest (bisection), so a
+  particle is never pushed through the opposite face.
 * **Sides of the surface layer (error diffusion).** The lattice cut gives the
   fluid next to a flat face the wrong number of particles per area, by up to half
-  a layer: constant over a facet parallel to a lattice plane, a moiré of period
-  dx / sin(angle) otherwise; the wall side has the opposite error (together they
-  are the lattice). Relaxation could even it out only by moving particles several
-  dx along the wall, and more iterations do not (0.1 mm, 800 iterations: near-wall
-  RMS 2.65e-3 -> 2.04e-3, wall layer max 1.94e-2 -> 2.07e-2). Traced at 50 um on
-  the paper geometry: the worst kernel sums of all groups sat on the cavity's
-  facetted cylinder, the wall layer at -1.7 % (mean) on the facets near 0 deg and
-  +1.9 % near 45 deg, the fluid beside it of the opposite sign. So the sides are
-  re-chosen before the iterations: each mover whose lattice cube reaches the slab
-  within dx of the surface gets the fraction phi of its cube on the fluid side of
-  its closest face (the exact cube-plane volume), and 1-bit error diffusion of phi
-  (Floyd & Steinberg's idea, in one dimension) along the particles of each face in
-  Z (Morton) order makes a layer member (below) that the face cuts fluid where the
-  carried sum reaches 1/2, while the others keep their side and carry their error
-  on, so that the fluid count of any run of that order equals its fluid volume /
-  dx^3 to within about one particle, and a ball is covered by a few runs (a raster
-  order needs one per row: measured at 50 um, wall layers of the 2-dx walls at
-  -5.9 % where the rows' errors added up). A particle whose side changes jumps across
-  its face to the offset dx/2 on the other side (0.35 dx beside its mirror point,
-  which on a facet parallel to a lattice plane is another particle's place) and
-  takes that side's kind (and
-  the phase, mass and density of its nearest new neighbour); only where both
-  offsets are at dx/2 from every face (not in a wall thinner than dx nor in a
-  corner). Paper geometry at 0.1 mm: 22,208 of 177,466 layer particles change
-  sides, the layer's fluid count minus its volume 310 -> 0.4 particles, 226 -> 174
-  iterations, kernel-sum spread (max / RMS) interior 1.05e-2 / 1.58e-3 -> 8.7e-3 /
-  1.07e-3, near wall 1.60e-2 / 2.65e-3 -> 8.9e-3 / 1.75e-3, wall layer 1.94e-2 /
-  5.21e-3 -> 1.14e-2 / 3.62e-3.
-* **Members of the surface layer (error diffusion).** The lattice points within dx
-  of a face hold the slab's two layers per area only on average over a moire: next
-  to a face parallel to a (110) plane (spacing dx / sqrt 2) three planes or two lie
-  in the slab (2.12 or 1.41 layers per area) along the whole face, and with a
-  lattice plane on a (100) face the planes at +-dx are in or out by round-off (3 or
-  1 layers; the test octagon, apothem 37.25 dx, has both). The projection then
-  stacks a fraction of a layer too many or too few at dx/2, and no relaxation
-  spreads that evenly while the layer is held there: a one-dimensional model of the
-  layers with the quintic kernel at h = dx, first layers held at +-dx/2 and the
-  next free, leaves kernel sums off by 2.5e-2 for a (100) face 0.1 dx off the
-  half-way position and 5.5e-2 at 0.25 dx. So with ``members=True`` (``airblast pack
-  --members dithered``), at walls at least THIN_WALL dx thick, the members are chosen
-  like the sides: every mover whose lattice cube reaches into
-  the slab (closer than SLAB_REACH = 1 + sqrt(3)/2 dx) gets the fraction w of its
-  cube inside it, and error diffusion of w in the same order makes it a member where
-  the carried sum reaches 1/2, so that the layer holds the slab's volume / dx^3 in
-  any run of the order; next to a (100) face at any offset, one layer per area on
-  each side. A member farther than dx jumps to its offset point (beside it, like the
-  particles that change sides), a particle within dx that is not one is an ordinary
-  mover, and the sides are dithered among the members. A particle beyond dx whose
-  offset point is not clean (below) stays out, its share carried on; one within dx
-  that cannot change sides (its other offset not clean: at a facet edge, in a
-  corner) is in the members' error diffusion like the others and keeps its side;
-  the sides' error diffusion stays over the particles with both offsets clean (a
-  cube at a thin wall or in a corner has other faces than its closest one, so phi is
-  not its fluid fraction: with those in the sides too, the paper geometry at 0.1 mm
-  went to near wall / wall layer / patches max 1.18e-2 / 1.42e-2 / 2.07e-2). Until
-  2026-12-22 the particles at edges and corners were members by distance, outside
-  the error diffusion: on the test pipe (48 facets 1.3 dx wide) the wall particles
-  beside the edges, 20 per lattice plane where the slab held 14.5 layers' worth, put
-  the wall layer 8 % over its volume's count (kernel sum +5.5e-3 mean). At thinner
-  walls the members stay the particles within dx: there a cube beyond one face's
-  slab lies in the other's, and the free thin-wall layers (below) settle what is
-  left. Not the default (the members by distance, bit for bit as before): the paper
-  geometry at its dx takes 184 iterations instead of 153 (released at 137), 31 min
-  48 s on 2 cores on a quiet morning (edges outside,
-  benchmarks/results/preprocess_paper_dx_20261222_members.json), over the issue's 30
-  min (20.33 GiB). Against the members by distance (max kernel-sum spread, RMS in
-  brackets; edges outside in braces): paper geometry at its dx, edges outside only,
-  interior ring 1.67e-2 (8.3e-4) -> {8.0e-3 (5.5e-4)}, near-wall fluid 4.50e-2
-  (1.76e-3) -> {3.8e-3 (5.6e-4)}, wall layer 5.14e-2 (5.86e-3) -> {7.9e-3 (2.1e-3)},
-  beside the patches 1.60e-2 (1.31e-3) -> {1.01e-2 (9.1e-4)}, surface distance 0.037
-  -> {0.018} dx (wall layer), {293,870} members from beyond dx and {292,732}
-  particles within dx left out of {2,587,505} members (with the edges in the sides
-  too, ..._20261222_members_edges_sides.json: 7.1e-3, 7.0e-3, 9.3e-3, 9.0e-3); paper
-  geometry at 0.1 mm (1-dx walls; ..._paper_geometry_0.1mm_20261222_members_edges.json)
-  7.3e-3 -> 5.0e-3 {5.1e-3}, 6.9e-3 -> 5.7e-3 {5.2e-3}, 1.20e-2 -> 7.7e-3 {7.1e-3},
-  8.0e-3 -> 7.4e-3 {6.7e-3}, 191 {190} iterations; tiny nozzle (2-dx walls, so mostly the thicker walls and the cavity)
-  interior 3.5e-3 -> 3.0e-3 {2.7e-3}, near wall 4.2e-3 -> 3.0e-3 {3.3e-3}, wall layer
-  4.0e-3 -> 3.3e-3 {3.7e-3}, beside the patches 6.7e-3 -> 6.4e-3 {6.3e-3}, 194 -> 212
-  {220} iterations, after 100 quiescent steps (max) gas 1.13e-2 -> 9.6e-3 {9.8e-3} c,
-  liquid 3.0e-3 -> 1.8e-3 {1.7e-3} c; test pipe interior 4.0e-3 -> 3.5e-3, near wall 4.8e-3
-  -> 3.4e-3, wall layer 5.3e-3 -> 3.0e-3 {8.6e-3}, beside the patches 9.2e-3 -> 5.4e-3
-  {1.01e-2}; octagon near-wall fluid 6.7e-2 -> 3.7e-3 {3.2e-3}, wall layer 6.6e-2 ->
-  7.6e-3 {1.8e-2}, surface distance 0.12 -> 0.023 dx; test coax (a 1.8-dx wall, so
-  its thin-wall layers) interior 3.9e-3 -> 2.7e-3, near wall 8.3e-3 -> 4.1e-3, wall
-  layer 8.0e-3 -> 3.9e-3, beside the patches 9.8e-3 -> 5.7e-3, 149 -> 241
-  iterations; a 45-gon of 21-dx facets 1 to 45 deg off the lattice, edges outside,
-  near wall 1.10e-2 -> {2.5e-3}, wall layer 1.00e-2 -> {4.8e-3}.
+  a layer: constant over a facet parallel to a lattice plane, a moire of period
+  dx / sin(angle) otherwise; the wall side has the opposite error. Relaxation could
+  even it out only by moving particles several dx along the wall, and more
+  iterations do not. So the sides are re-chosen before the iterations: each mover
+  whose lattice cube reaches the slab within dx of the surface gets the fraction phi
+  of its cube on the fluid side of its closest face (the exact cube-plane volume),
+  and 1-bit error diffusion of phi (Floyd & Steinberg's idea, in one dimension)
+  along the particles of each face in Z (Morton) order makes a layer member that
+  the face cuts fluid where the carried sum reaches 1/2, while the others keep their
+  side and carry their error on. The fluid count of any run of that order then
+  equals its fluid volume / dx^3 to within about one particle, and a ball is
+  covered by a few runs (a raster order needs one per row, and the rows' errors
+  add up). A particle whose side changes jumps across its face to the offset dx/2
+  on the other side (LAND_SHIFT dx beside its mirror point, which on a facet
+  parallel to a lattice plane is another particle's place) and takes that side's
+  kind (and the phase, mass and density of its nearest new neighbour); only where
+  both offsets are at dx/2 from every face ("clean": not in a wall thinner than dx
+  nor in a corner).
+* **Members of the surface layer.** By default the members are the lattice points
+  within dx of a face. Those hold the slab's two layers per area only on average
+  over a moire: next to a face parallel to a (110) plane three planes or two lie in
+  the slab (2.12 or 1.41 layers per area) along the whole face, and with a lattice
+  plane on a (100) face the planes at +-dx are in or out by round-off (3 or 1
+  layers). The projection then stacks a fraction of a layer too many or too few at
+  dx/2, which no relaxation spreads evenly while the layer is held there (a
+  one-dimensional model of the layers with the quintic kernel at h = dx leaves kernel
+  sums off by 2.5e-2 for a (100) face 0.1 dx off the half-way position). With
+  ``members=True`` (``airblast pack --members dithered``), at walls at least
+  THIN_WALL dx thick, the members are chosen like the sides: every mover whose
+  lattice cube reaches into the slab (closer than SLAB_REACH dx) gets the fraction w
+  of its cube inside it, and error diffusion of w in the same order makes it a
+  member where the carried sum reaches 1/2, so that the layer holds the slab's
+  volume / dx^3 in any run of the order. A member farther than dx jumps to its
+  offset point (beside it, like the particles that change sides), a particle within
+  dx that is not one is an ordinary mover, and the sides are dithered among the
+  members. A particle beyond dx whose offset point is not clean stays out, its share
+  carried on; one within dx that cannot change sides (at a facet edge, in a corner)
+  is in the members' error diffusion and keeps its side; the sides' error diffusion
+  stays over the particles with both offsets clean (a cube at a thin wall or in a
+  corner has other faces than its closest one, so phi is not its fluid fraction).
+  At thinner walls the members stay the particles within dx: there a cube beyond one
+  face's slab lies in the other's, and the free thin-wall layers (below) settle what
+  is left. Not the default: at the paper's dx they take 184 iterations instead of
+  153, which puts the whole command over the issue's 30 min on 2 cores
+  (docs/packing.md, "Scale").
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
   wall face (the jumps above land at dx/2 from every face and every permeable
-  patch); its displacement from
-  its reference point (the lattice point, or where it jumped to) is capped at
-  0.75 dx, so a wall particle (reference < R - dx from the surface) stays inside
-  the shell (outer surface >= R away). The exact inside tests at the end count
-  what left its volume anyway (``escaped``).
+  patch); its displacement from its reference point (the lattice point, or where
+  it jumped to) is capped at DISP_CAP dx, so a wall particle (reference < R - dx
+  from the surface) stays inside the shell (outer surface >= R away). The exact
+  inside tests at the end count what left its volume anyway (``escaped``).
 * **Two phases.** Pinned: the layer is held on its offset surface while it slides
   into an even spread. Released: each layer particle is then only pulled the
   fraction ``pull`` of the way back to its offset per iteration (a spring) and
   pushed fully out where nearer than it, so the layers settle where their kernel
-  sums are even. Measured on the tiny nozzle (dx = 0.1 mm, 28k movers, 400
-  iterations at most): pinned only (the earlier step alpha 0.2, momentum 0.7), the
-  near-wall fluid kept a kernel-sum spread of 2.0e-2 (max) and the interior ring
-  8.1e-3; released with pull 0.1, 7.6e-3 and 6.1e-3, at a surface distance of
-  0.025 dx RMS instead of 2e-9 (free, pull 0: 5.0e-3 and 0.05 dx).
-* **Floor of the released layer** (``floor``, in units of dx/2; 1 = the offset
-  itself, the default). A first layer holds the particle count its slab of the
-  lattice gave it after the sides are dithered, by area 0.5-1.5 layers (on a facet
-  near a lattice plane, where a lattice plane lies on the face, half of it changes
-  sides); a layer of areal density s spreads the volume evenly only at the offset
-  s dx / 2, so one held at dx/2 is pressed against the next layer. Traced on the
-  paper geometry at 50 um: the cavity cylinder's wall layer at +9.2e-3 (mean) on
-  the facets within 3 deg of a lattice plane, +5.4e-3 at 3-6 deg, +2.5e-3 to +4.3e-3
-  beyond; on the tiny nozzle the 2-dx walls' (fluid on both faces) at +8.8e-3, the
-  thicker walls' at +7e-4. With ``floor`` < 1 a released particle is left where it is between
-  floor dx/2 and dx/2 (pushed out only below the floor), so the layer finds its
-  offset. Tiny nozzle (default pull 0.1 / floor 0.5 pull 0.03 / floor 0.5 pull 0):
-  kernel-sum max interior 5.9e-3 / 5.4e-3 / 4.4e-3, near wall 3.9e-3 / 4.7e-3 /
-  2.8e-3, wall layer 1.8e-2 / 4.0e-3 / 4.7e-3, near a patch 4.5e-2 / 1.0e-2 / 1.2e-2;
-  surface distance (wall layer RMS) 0.016 / 0.049 / 0.085 dx; 159 / 215 / 263
-  iterations; after 100 quiescent steps gas 1.38e-2 / 1.02e-2 / 9.2e-3 c (max),
-  liquid 2.1e-3 / 3.2e-3 / 6.3e-3 c. Paper geometry at 0.1 mm (default / floor 0.5
-  pull 0.03): 175 / 188 iterations; max (RMS) interior 9.6e-3 (1.07e-3) / 7.5e-3
-  (9.5e-4), near wall 1.04e-2 (1.74e-3) / 5.9e-3 (1.37e-3), wall layer 1.13e-2
-  (3.5e-3) / 1.36e-2 (2.8e-3), near a patch 1.0e-2 / 7.0e-3; surface distance 0.043
-  / 0.058 dx (wall layer), 0.042 / 0.048 (fluid layer); no escapes. Not the
-  default: the liquid's quiescent start and the wall layer's largest sums are
-  worse. At the paper's dx (2026-12-21,
-  benchmarks/results/preprocess_paper_dx_20261221_e2261b3_floor.json): 160
-  iterations (default 151), max / RMS near wall 4.07e-2 / 1.97e-3 -> 3.33e-2 /
-  1.62e-3, wall layer 5.18e-2 / 5.83e-3 -> 4.06e-2 / 4.70e-3, but the ring's max
-  1.51e-2 -> 2.25e-2, surface distance 0.036 -> 0.051 dx (wall layer), no escapes.
-  With the members by distance, the test octagon (faces parallel to the (100) and
-  (110) planes, dx = h = 0.1 mm) reached 6.7e-2 in the near-wall fluid and 6.6e-2 in
-  the wall layer, and more iterations (stall off, 477) or a jittered start changed
-  little (6.4e-2, 6.7e-2); free (floor 0.5, pull 0), 5.2e-3 and 1.4e-2 but with the
-  layers 0.19-0.20 dx RMS from dx/2. That looked like a conflict of the kernel-sum
-  and surface-distance targets; it was the members' count: with ``members=True``
-  3.2e-3 and 1.8e-2 with the layers held, 0.024 dx from dx/2 (above, "Members").
-  Tried and dropped (2026-12-21): each layer particle's offset set to s dx/2, s its
-  side's share of the surface sheet (kernel-weighted along the face, times the
-  sheet's two layers per area), recomputed every iteration as the particles slide.
-  Tiny nozzle: wall layer max 1.8e-2 -> 9.3e-3 (RMS 7.0e-3 -> 3.6e-3), near wall
-  3.9e-3 -> 6.7e-3, 215 iterations, the quiescent start's max unchanged (gas
-  1.36e-2 c, liquid 2.06e-3 c; liquid RMS 5.1e-4 -> 6.7e-4 c); set once after the
-  dithering, 2.5e-2 in the wall layer. Paper
-  geometry at 0.1 mm: interior / near wall / wall layer max 1.58e-2 / 1.94e-2 /
-  3.48e-2 (default 9.6e-3 / 1.04e-2 / 1.13e-2); with the sheet's thickness measured
-  up to the medial surface, 1.34e-2 / 2.33e-2 / 1.70e-2, the worst on the 1-dx wall
-  at r = 3.13 mm where neighbouring layer particles held offsets from 0.25 to 0.6 dx;
-  applied only where the sheet is whole (wall and gap >= 2 dx), the tiny nozzle's
-  wall layer went to 2.1e-2. Offsets that differ between neighbours roughen the
-  layer, and that costs more than the density mismatch they remove.
-* **Thin walls** (``floor_thin``, ``pull_thin``). A wall thinner than THIN_WALL = 2.5 dx
-  has the surface layers of both its faces within one support, and its lattice holds
-  t / dx layers per area for a thickness t: on the tiny nozzle the slanted 2-dx-radial
-  walls are 1.79 dx thick, and their two layers held at dx/2 from their faces are 0.79
-  dx apart. There the wall layer's kernel sum was +9.0e-3 (mean; max 1.9e-2), at the
-  thicker walls +7e-4 (max 3.5e-3). So once released, the layers on both faces of such
-  a wall (found by the medial test at 1.25 dx into the wall along the face normal) are
-  free (pull_thin 0) between dx/4 (floor_thin 0.5) and their medial surface: they
-  settle at 0.474 dx (mean, 5-95 %: 0.39-0.52) on the tiny nozzle, the fluid layers
-  beside them at 0.509 (0.42-0.55). Tiny nozzle (held on the spring like the others
-  / released free): kernel-sum max (RMS) interior 5.9e-3 (9.5e-4) / 5.0e-3 (6.2e-4),
-  near wall 3.9e-3 (1.1e-3) / 4.3e-3 (1.2e-3), wall layer 1.8e-2 (7.0e-3) / 3.8e-3
-  (1.4e-3), beside the patches 4.5e-2 (4.8e-3) / 6.6e-3 (1.4e-3), in 159 / 199
-  iterations; surface distance 0.016 / 0.042 dx (wall layer), 0.044 / 0.057 (fluid
-  layer); after 100 quiescent steps gas max (RMS) 1.38e-2 (3.1e-3) / 1.05e-2 (2.7e-3)
-  c, but liquid 2.1e-3 (5.1e-4) / 3.2e-3 (1.07e-3) c: the liquid duct, between two
-  thin walls, is packed through and its kernel sums are +1e-3 to +2.4e-3 (mean)
-  where they were about 0. With floor_thin 0.5 on a spring instead: pull_thin 0.1,
-  wall layer 5.7e-3, beside the patches 2.3e-2, liquid 4.5e-3 c (the wall layers
-  alone released: 6.0e-3, 2.4e-2, 4.7e-3 c); pull_thin 0.03, 4.5e-3, 1.3e-2, 4.0e-3
-  c. Paper geometry at 0.1 mm (every wall 1 dx thick):
-  175 iterations either way, interior 9.6e-3 -> 7.9e-3 (RMS 1.07e-3 -> 9.8e-4), near
-  wall 1.04e-2 -> 7.5e-3, wall layer 1.13e-2 -> 1.13e-2 (RMS 3.5e-3 -> 3.2e-3),
-  beside the patches 1.02e-2 -> 7.3e-3, surface distance 0.043 -> 0.046 dx (wall
-  layer), 0.042 -> 0.047 (fluid layer), no escapes. The paper's walls are 3 dx thick
-  at its dx, so there only the layers at the lip tips and corners qualify.
+  sums are even. ``floor`` (in units of dx/2; 1, the offset itself, by default)
+  lets a released particle rest anywhere between floor dx/2 and dx/2.
+* **Thin walls** (``floor_thin``, ``pull_thin``). A wall thinner than THIN_WALL dx
+  has the surface layers of both its faces within one support, and its lattice
+  holds t / dx layers per area for a thickness t (the tiny nozzle's slanted 2-dx
+  walls are 1.79 dx thick: two layers held at dx/2 from their faces are 0.79 dx
+  apart). So once released, the layers on both faces of such a wall (found by the
+  medial test at THIN_WALL dx / 2 into the wall along the face normal) are free
+  (pull_thin 0) between dx/4 (floor_thin 0.5) and their medial surface.
 * **When a phase ends.** When the RMS displacement of the movers in one iteration,
   after projection, is below ``tol`` dx (pinned; ``tol_released`` released), or when
   the residual h |grad Gamma| (RMS) fell by less than the fraction ``stall`` over the
   last ``window`` iterations of the phase (0 switches this off), or at max_iter / 2
   (pinned). The displacement alone is not enough: particles keep migrating slowly
-  along the walls (traced on the paper geometry at 0.1 mm: wall particles of the
-  second layer at 0.01-0.026 dx per iteration for 30 iterations) and the largest step
-  stays at 0.03-0.1 dx, so the RMS displacement stays near 1.3e-3 dx while the residual decays
-  by 1-2 % per 20 iterations, with little change in the kernel sums. Measured on the
-  paper geometry at 0.1 mm (566,562 movers): displacement rules only, momentum
-  0.85: 540 iterations, kernel-sum spread (max/RMS) interior 9.8e-3/1.38e-3, near
-  wall 1.71e-2/2.38e-3, first wall layer 2.03e-2/5.19e-3; with stall 0.02 over 20
-  and momentum 0.92 (the defaults): 226 iterations, 1.05e-2/1.58e-3,
-  1.60e-2/2.65e-3, 1.94e-2/5.21e-3 (stall 0.04: 184 iterations, interior max
-  1.48e-2). Tiny nozzle: 316 -> 148 iterations, near wall 7.6e-3 -> 7.5e-3 (max).
+  along the walls while the residual decays by 1-2 % per 20 iterations, with little
+  change in the kernel sums.
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
 and mean) in the fluid interior (the fluid beyond R from the wall that the packing
 can disturb: the movers there and the frozen fluid within 3h + dx of a mover's
 lattice point or within 3h of a particle that changed sides), in the fluid within
-R of the wall and in the first wall layer, each without the particles within R + 2 dx of a permeable patch, which form
-their own group (``near_permeable``: fluid and first wall layer beside the lattice
-buffers);
-zero-order residual h |sum_j V_j grad W_ij|; distance of the first wall and fluid
-layers to the CAD surface relative to dx/2 (``surface_dist_minus_half_dx_rms``,
-all particles; ``..._rms_thick`` without the particles on a medial surface of a
-wall thinner than dx); the particles that left their volume (exact inside tests).
+R of the wall and in the first wall layer, each without the particles within R + 2
+dx of a permeable patch, which form their own group (``near_permeable``: fluid and
+first wall layer beside the lattice buffers); zero-order residual h |sum_j V_j grad
+W_ij|; distance of the first wall and fluid layers to the CAD surface relative to
+dx/2 (``surface_dist_minus_half_dx_rms``, all particles; ``..._rms_thick`` without
+the particles on a medial surface of a wall thinner than dx); the particles that
+left their volume (exact inside tests).
 
 References
 ----------
