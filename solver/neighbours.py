@@ -404,6 +404,10 @@ def stencil_runs(ci, ui, cs, ncell, start, r2max, reach, runs):
     return n
 
 
+#: slots a scan of SortedCells.xs handles per vector step (8 float64 in two AVX2 registers)
+LANES = 8
+
+
 @dataclass
 class SortedCells:
     """The cell list without a neighbour list (3D, free axes): the positions in cell
@@ -412,11 +416,16 @@ class SortedCells:
     a few rows of a large set whose list would not fit in memory: the packing at the
     paper's dx, where a list of the moving particles alone (radius 3h + dx, capacity
     482 slots of 4 B) would take 29 GB: 566,562 rows, 1.09 GB, at dx = 0.1 mm, times
-    27. Rebuilt from scratch each time: an O(N) counting sort."""
+    27. Rebuilt from scratch each time: an O(N) counting sort.
+
+    ``xs`` ends in LANES slots at FAR, so that a scan may round a run up to a multiple
+    of LANES, reading past the run's end (masked) without leaving the array: a run
+    holds about 13 slots at R / 2 cells, and LLVM's vector body (4 lanes, unrolled
+    twice) would leave about 40 % of them to its scalar remainder loop."""
 
     grid: CellGrid
     start: np.ndarray
-    xs: np.ndarray      # (3, N): positions in slot order
+    xs: np.ndarray      # (3, N + LANES): positions in slot order, then LANES at FAR
     coord: np.ndarray   # (N, 3): cell of each particle
     u: np.ndarray       # (N, 3): offset of each particle in its cell
     radius: float
@@ -431,7 +440,7 @@ class SortedCells:
         grid = CellGrid.fit(x, box, radius, SUBCELLS, spans=True)
         cell, coord, _, u = grid.locate(x)
         order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
-        return cls(grid, start, _gather_by_axis(x, order), coord, u, radius)
+        return cls(grid, start, _gather_by_axis(x, order, LANES), coord, u, radius)
 
 
 @nb.njit(cache=True)
@@ -448,9 +457,9 @@ def _extent(x):
 
 
 @nb.njit(cache=True, parallel=True)
-def _gather_by_axis(x, order):
-    """x[order].T as one contiguous array per axis."""
-    out = np.empty((x.shape[1], order.size))
+def _gather_by_axis(x, order, pad):
+    """x[order].T as one contiguous array per axis, followed by ``pad`` slots at FAR."""
+    out = np.full((x.shape[1], order.size + pad), FAR)
     for s in nb.prange(order.size):
         j = order[s]
         for k in range(x.shape[1]):

@@ -84,12 +84,13 @@ def test_escaped_particles_are_found_and_keep_the_grid_bounded(rng):
 def test_sorted_cells_runs_hold_every_neighbour(n, seed, radius):
     """SortedCells + stencil_runs (the packing's walk without a stored list): the runs of
     each particle hold every particle within the radius (brute force), and no slot twice."""
-    from solver.neighbours import SortedCells, stencil_runs
+    from solver.neighbours import FAR, SortedCells, stencil_runs
     x = np.random.default_rng(seed).uniform(0.0, 1.0, (n, 3)) * [1.0, 0.7, 1.3]
     cells = SortedCells.build(x, radius)
     g = cells.grid
-    slot_of = {tuple(p): s for s, p in enumerate(cells.xs.T)}
+    slot_of = {tuple(p): s for s, p in enumerate(cells.xs[:, :n].T)}
     assert len(slot_of) == n
+    assert (cells.xs[:, n:] == FAR).all()  # the padding a rounded-up scan reads
     want = brute_force_pairs(x, Box.make([0, 0, 0], [1, 1, 1], [False] * 3), radius)
     runs = np.empty(((2 * cells.reach + 1) ** 2, 2), np.int64)
     for i in range(n):
