@@ -402,7 +402,10 @@ class _Problem:
         reach = radius + (disp + 0.25) * dx
         rank = np.concatenate([np.where(movable[sup], 0, np.where(dmov <= reach, 1, 2)),
                                np.where(dbox <= reach, 1, 2)])
-        order = np.argsort(rank, kind="stable")
+        xr = np.concatenate([ps.x[sup], box])
+        # within a rank, by block of the lattice: the gradient sums walk the rows in this
+        # order and neighbouring rows then share cells in cache (a random order: 6x slower)
+        order = np.lexsort((lat.blocks(xr, pad), rank))
         #: each row's particle in ``ps`` (-1: a container point)
         self.src = np.concatenate([sup, np.full(len(box), -1)])[order]
         real = self.src >= 0
@@ -412,7 +415,8 @@ class _Problem:
         # frozen ring with or without it)
         self.ring = np.concatenate([dmov <= radius + dx, np.zeros(len(box), bool)])[order]
         s = np.maximum(self.src, 0)
-        self.x0 = np.concatenate([ps.x[sup], box])[order]
+        self.x0 = xr[order]
+        del xr
         k = np.where(real, ps.kind[s], -1)
         ds = np.where(real, d[s], np.inf)
         self.d0 = ds
@@ -898,6 +902,13 @@ class _LatticeIndex:
     def index(self, x: np.ndarray, pad: int = 0):
         """Grid index of points x in the lattice's box grown by ``pad`` points."""
         return np.round((x - self.origin) / self.dx).astype(np.int64) - self.lo + pad
+
+    def blocks(self, x: np.ndarray, size: int) -> np.ndarray:
+        """Linear index (z fastest) of the block of size^3 lattice points holding each
+        point x of the lattice's box grown by ``size`` points."""
+        b = self.index(x, size) // size
+        n = self.shape // size + 3
+        return (b[:, 0] * n[1] + b[:, 1]) * n[2] + b[:, 2]
 
     def distance_field(self, src: np.ndarray, pad: int = 0) -> np.ndarray:
         """Distance (float32) of every point of the lattice's box grown by ``pad`` points
