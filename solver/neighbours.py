@@ -459,7 +459,8 @@ def _extent(x):
 @nb.njit(cache=True, parallel=True)
 def _gather_by_axis(x, order, pad):
     """x[order].T as one contiguous array per axis, followed by ``pad`` slots at FAR."""
-    out = np.full((x.shape[1], order.size + pad), FAR)
+    out = np.empty((x.shape[1], order.size + pad))
+    out[:, order.size:] = FAR   # the pad alone: the loop writes the rest (rebuilt every packing iteration)
     for s in nb.prange(order.size):
         j = order[s]
         for k in range(x.shape[1]):
