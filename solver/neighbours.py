@@ -416,7 +416,10 @@ class SortedCells:
     a few rows of a large set whose list would not fit in memory: the packing at the
     paper's dx, where a list of the moving particles alone (radius 3h + dx, capacity
     482 slots of 4 B) would take 29 GB: 566,562 rows, 1.09 GB, at dx = 0.1 mm, times
-    27. Rebuilt from scratch each time: an O(N) counting sort.
+    27. Sorted by an O(N) counting sort; :meth:`refresh` sorts moved particles anew
+    into the same grid and arrays, so that an iteration allocates nothing (fresh
+    arrays of this size cost page faults, and the kernel's compaction of huge pages,
+    on every rebuild: the packing's cell list at 50 um took 0.03-0.8 s a rebuild).
 
     ``xs`` ends in LANES slots at FAR, so that a scan may round a run up to a multiple
     of LANES, reading past the run's end (masked) without leaving the array: a run
@@ -429,6 +432,8 @@ class SortedCells:
     coord: np.ndarray   # (N, 3): cell of each particle
     u: np.ndarray       # (N, 3): offset of each particle in its cell
     radius: float
+    cell: np.ndarray    # (N,): linear cell of each particle (scratch of the sort)
+    order: np.ndarray   # (N,): particle of each slot (scratch of the sort)
 
     #: cells per radius (as the list's SUBCELLS)
     reach = SUBCELLS
@@ -438,9 +443,22 @@ class SortedCells:
         lo, hi = _extent(x)
         box = Box.make(lo - 1e-9 * radius, hi + 1e-9 * radius, [False] * 3)
         grid = CellGrid.fit(x, box, radius, SUBCELLS, spans=True)
-        cell, coord, _, u = grid.locate(x)
-        order, start = _counting_sort(cell, int(np.prod(grid.ncell)))
-        return cls(grid, start, _gather_by_axis(x, order, LANES), coord, u, radius)
+        n = len(x)
+        xs = np.empty((3, n + LANES))
+        xs[:, n:] = FAR
+        cells = cls(grid, np.empty(int(np.prod(grid.ncell)) + 1, np.int64), xs, np.empty((n, 3), np.int64),
+                    np.empty((n, 3)), radius, np.empty(n, np.int64), np.empty(n, np.int64))
+        cells.refresh(x)
+        return cells
+
+    def refresh(self, x: np.ndarray) -> None:
+        """Sort ``x`` (as many particles as at the build, moved) anew into the build's
+        grid. A particle beyond the build's extent is counted in an edge cell, which
+        keeps the runs exact (as in :meth:`CellGrid.fit`)."""
+        if x.shape != (len(self.cell), 3):
+            raise ValueError(f"SortedCells.refresh: {x.shape[0]} particles, the list was built for {len(self.cell)}")
+        g = self.grid
+        _sort_into(x, g.lo, g.cell_size, g.ncell, self.coord, self.u, self.cell, self.start, self.order, self.xs)
 
 
 @nb.njit(cache=True)
@@ -457,15 +475,39 @@ def _extent(x):
 
 
 @nb.njit(cache=True, parallel=True)
-def _gather_by_axis(x, order, pad):
-    """x[order].T as one contiguous array per axis, followed by ``pad`` slots at FAR."""
-    out = np.empty((x.shape[1], order.size + pad))
-    out[:, order.size:] = FAR   # the pad alone: the loop writes the rest (rebuilt every packing iteration)
-    for s in nb.prange(order.size):
+def _sort_into(x, lo, cs, ncell, coord, u, cell, start, order, xs):
+    """Counting sort of x (N, 3) by cell into the given arrays (free axes, clamped to
+    the grid as :func:`_locate`): ``coord``, ``u`` and ``cell`` of each particle,
+    ``start`` of each cell, and the positions in slot order into ``xs[:, :N]``."""
+    n = x.shape[0]
+    for i in nb.prange(n):
+        c = 0
+        for k in range(3):
+            xk = x[i, k] - lo[k]
+            ck = min(max(int(math.floor(xk / cs[k])), 0), ncell[k] - 1)
+            coord[i, k] = ck
+            c = c * ncell[k] + ck
+            u[i, k] = min(max(xk - ck * cs[k], 0.0), cs[k])
+        cell[i] = c
+    m = start.size - 1
+    for c in nb.prange(m + 1):
+        start[c] = 0
+    for i in range(n):
+        start[cell[i] + 1] += 1
+    for c in range(m):
+        start[c + 1] += start[c]
+    # stable fill, advancing each cell's start to the next cell's; then shifted back
+    for i in range(n):
+        c = cell[i]
+        order[start[c]] = i
+        start[c] += 1
+    for c in range(m, 0, -1):
+        start[c] = start[c - 1]
+    start[0] = 0
+    for s in nb.prange(n):
         j = order[s]
-        for k in range(x.shape[1]):
-            out[k, s] = x[j, k]
-    return out
+        for k in range(3):
+            xs[k, s] = x[j, k]
 
 
 @dataclass

@@ -230,12 +230,13 @@ def _sums_for(name: str, with_sum: bool):
     return sums
 
 
-def _gradient_sums(kernel, x, rows, h, dx, with_sum=False):
-    """(Gamma, sum_j V grad W) of the particles ``rows`` among all of ``x``, V = dx^3."""
-    cells = SortedCells.build(x, kernel.support * h)
+def _gradient_sums(kernel, x, rows, h, dx, with_sum=False, cells=None, out=None):
+    """(Gamma, sum_j V grad W) of the particles ``rows`` among all of ``x``, V = dx^3.
+    ``cells``: the cell list of ``x`` (SortedCells), else built; ``out``: the arrays
+    (Gamma, grad) to fill."""
+    cells = SortedCells.build(x, kernel.support * h) if cells is None else cells
     rows = np.ascontiguousarray(rows, np.int64)
-    gam = np.empty(len(rows))
-    grad = np.empty((len(rows), 3))
+    gam, grad = (np.empty(len(rows)), np.empty((len(rows), 3))) if out is None else out
     g = cells.grid
     _sums_for(kernel.name, with_sum)(cells.xs, cells.start, cells.coord, cells.u, g.cell_size, g.ncell,
                                      cells.reach, cells.radius, x, rows, h, kernel.norm(3, h), dx**3, gam, grad)
@@ -1038,8 +1039,14 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     converged = False
     it, phase, released_at, phase_start = 0, "pinned", None, 0
     old = np.empty((len(mov), 3))
+    # one cell list and one set of sums, sorted and filled anew each iteration
+    xi = x[:prob.n_iter]
+    cells = SortedCells.build(xi, kern.support * h)
+    sums = (np.empty(len(mov)), np.empty((len(mov), 3)))
     for it in range(1, max_iter + 1):
-        grad = _gradient_sums(kern, x[:prob.n_iter], mov, h, dx)[1]
+        if it > 1:
+            cells.refresh(xi)
+        grad = _gradient_sums(kern, xi, mov, h, dx, cells=cells, out=sums)[1]
         g2 = _advance(x, u, grad, d, momentum, alpha * h * h, STEP_CAP * dx, old)
         d = prob.bound(x, mov, x0)
         s2, smax = _settle(x, old, u, prob.fixed, prob.ray)

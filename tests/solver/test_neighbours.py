@@ -83,15 +83,28 @@ def test_escaped_particles_are_found_and_keep_the_grid_bounded(rng):
 @given(n=st.integers(2, 300), seed=st.integers(0, 10_000), radius=st.floats(0.05, 0.6))
 def test_sorted_cells_runs_hold_every_neighbour(n, seed, radius):
     """SortedCells + stencil_runs (the packing's walk without a stored list): the runs of
-    each particle hold every particle within the radius (brute force), and no slot twice."""
-    from solver.neighbours import FAR, SortedCells, stencil_runs
-    x = np.random.default_rng(seed).uniform(0.0, 1.0, (n, 3)) * [1.0, 0.7, 1.3]
+    each particle hold every particle within the radius (brute force), and no slot twice;
+    also after the particles moved and the list was refreshed in place (the packing's
+    iterations), some of them beyond the extent the grid was built for."""
+    from solver.neighbours import SortedCells
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0.0, 1.0, (n, 3)) * [1.0, 0.7, 1.3]
     cells = SortedCells.build(x, radius)
+    _check_runs(cells, x, radius)
+    x = x + rng.normal(0.0, 0.3 * radius, x.shape)
+    cells.refresh(x)
+    _check_runs(cells, x, radius)
+
+
+def _check_runs(cells, x, radius):
+    from solver.neighbours import FAR, stencil_runs
+    n = len(x)
     g = cells.grid
     slot_of = {tuple(p): s for s, p in enumerate(cells.xs[:, :n].T)}
     assert len(slot_of) == n
     assert (cells.xs[:, n:] == FAR).all()  # the padding a rounded-up scan reads
-    want = brute_force_pairs(x, Box.make([0, 0, 0], [1, 1, 1], [False] * 3), radius)
+    lo, hi = x.min(0) - 1.0, x.max(0) + 1.0
+    want = brute_force_pairs(x, Box.make(lo, hi, [False] * 3), radius)
     runs = np.empty(((2 * cells.reach + 1) ** 2, 2), np.int64)
     for i in range(n):
         k = stencil_runs(cells.coord[i], cells.u[i], g.cell_size, g.ncell, cells.start, radius**2,
