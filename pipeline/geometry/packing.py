@@ -20,7 +20,7 @@ are in docs/packing.md.
   with mu = 1 - beta dt (``momentum``) and alpha = p_b dt^2 / h^2 (``alpha``); mu = 0
   is the SPHinXsys relaxation step dr = -alpha h^2 grad Gamma. The solver's kernel
   (``solver.kernels``) and cell list (``solver.neighbours.SortedCells``, sorted anew
-  each iteration and walked without a stored neighbour list) are used.
+  in place each iteration and walked without a stored neighbour list) are used.
 * **Who moves.** Fluid closer than ``band`` (default R + dx) to a wall face and wall
   particles closer than R - dx; everything else is frozen (Negi's frozen
   container: the interior fluid lattice, the outermost wall layer, the markers and
@@ -1068,6 +1068,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
         elif phase == "released" and (move < tol_released or stalled):
             converged = True
             break
+    del cells, sums, xi      # (1.6 GiB at the paper's dx, while the metrics build their own list)
     t_after = time.perf_counter()
     after = _metrics(prob, x, gamma0, fluid.triangles, shell_tri, mov)
     t_end = time.perf_counter()
