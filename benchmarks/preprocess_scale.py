@@ -33,15 +33,15 @@ from pathlib import Path
 PAPER_DX = 33.33e-6
 
 
-def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = False) -> dict:
+def paper_lattice(dx: float, work: Path, out: dict):
+    """The paper geometry's fluid mesh, wall shell (triangles) and lattice at ``dx``, R = 3 dx,
+    with each stage's time into ``out``."""
     from pipeline.geometry.cad import build_nozzle
     from pipeline.geometry.lattice import PhaseSpec, build_lattice
     from pipeline.geometry.offset import build_shell
-    from pipeline.geometry.packing import pack
     from pipeline.geometry.patches import read_patched_stl
     from pipeline.geometry.repair import repair
     from pipeline.geometry.schema import Nozzle
-    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor, "pack_members": "dithered" if members else "distance"}
     t = time.perf_counter()
     build_nozzle(Nozzle(), work, mesh_size=1e-3, mesh_curvature=16)
     out["geometry_s"] = time.perf_counter() - t
@@ -59,9 +59,17 @@ def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float =
     out["counts"] = res.counts
     out["volume_rel_error"] = res.volumes["fluid_lattice"] / res.volumes["fluid_mesh"] - 1
     out["rss_after_lattice_GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+    return mesh, sv[sf], res
+
+
+def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = False) -> dict:
+    from pipeline.geometry.packing import pack
+    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor, "pack_members": "dithered" if members else "distance"}
+    mesh, shell, res = paper_lattice(dx, work, out)
+    R = 3 * dx
     if pack_iter > 0:
         t = time.perf_counter()
-        _, rep = pack(res.particles, mesh, sv[sf], dx=dx, h=dx, R=R, max_iter=pack_iter, pull=pull, floor=floor,
+        _, rep = pack(res.particles, mesh, shell, dx=dx, h=dx, R=R, max_iter=pack_iter, pull=pull, floor=floor,
                       members=members)
         out["pack_s"] = time.perf_counter() - t
         out["pack_iterations"] = rep.iterations

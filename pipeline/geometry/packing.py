@@ -1043,10 +1043,14 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     xi = x[:prob.n_iter]
     cells = SortedCells.build(xi, kern.support * h)
     sums = (np.empty(len(mov)), np.empty((len(mov), 3)))
+    t_cells = t_sums = 0.0
     for it in range(1, max_iter + 1):
+        ta = time.perf_counter()
         if it > 1:
             cells.refresh(xi)
+        tb = time.perf_counter()
         grad = _gradient_sums(kern, xi, mov, h, dx, cells=cells, out=sums)[1]
+        t_cells, t_sums = t_cells + tb - ta, t_sums + time.perf_counter() - tb
         g2 = _advance(x, u, grad, d, momentum, alpha * h * h, STEP_CAP * dx, old)
         d = prob.bound(x, mov, x0)
         s2, smax = _settle(x, old, u, prob.fixed, prob.ray)
@@ -1085,6 +1089,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
                      f"(max_iter {max_iter})",
                      hist, time.perf_counter() - t0,
                      {"setup": t_setup - t0, "iterations": t_after - t_loop,
+                      "iterations_cell_list": t_cells, "iterations_sums": t_sums,
                       "metrics": (t_loop - t_setup) + (t_end - t_after)},
                      prob.sides, int(prob.thin_wall.sum()))
     return out, rep
