@@ -13,9 +13,9 @@ EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx
 peak = lattice memory + packing extra.
 
 The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --converge-dx
-3.333e-5 --converge-iter 300` measures it directly (27 min 17 s, 20.24 GiB peak, by
-distance on a quiet morning: results/preprocess_paper_dx_20261222_band4.json; with
-`--members dithered` 184 iterations instead of 153: results/..._20261222_members_edges.json).
+3.333e-5 --converge-iter 300` measures it directly (19 min 49 s, 20.33 GiB peak, by
+distance: results/preprocess_paper_dx_20261225_refresh.json; with `--members dithered`
+184 iterations instead of 153, 22 min 55 s: results/..._20261225_refresh_dithered.json).
 Every run and the machine's speed that day are in docs/packing.md, "Scale".
 """
 

@@ -87,8 +87,9 @@ are in docs/packing.md.
   At thinner walls the members stay the particles within dx: there a cube beyond one
   face's slab lies in the other's, and the free thin-wall layers (below) settle what
   is left. Not the default: at the paper's dx they take 184 iterations instead of
-  153, which puts the whole command over the issue's 30 min on 2 cores
-  (docs/packing.md, "Scale").
+  153 (22 min 55 s for the whole command against 19 min 49 s) and meet the near-wall
+  targets there, but from their start the tiny nozzle's solve diverged at step 1497,
+  where the start by distance runs through (docs/packing.md, "Scale").
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
