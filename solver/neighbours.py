@@ -108,6 +108,14 @@ def row_separations(x, i, nbr, cnt, dim, length, periodic, sep):
         sep[3, jj] = math.sqrt(r2)
 
 
+@nb.njit(cache=True, inline="always")
+def _axis_cell(xk, cs, ncell):
+    """Cell along one axis of a coordinate ``xk`` from the grid's lower corner, clamped to
+    the grid's ``ncell`` cells of size ``cs``, and the offset in that cell (0..cs)."""
+    ck = min(max(int(xk / cs), 0), ncell - 1)
+    return ck, min(max(xk - ck * cs, 0.0), cs)
+
+
 @nb.njit(cache=True, parallel=True)
 def _locate(x, lo, cs, ncell, periodic, length, xf, u):
     """Cell of each particle: linear index, integer coordinates; into ``xf`` the position
@@ -122,34 +130,40 @@ def _locate(x, lo, cs, ncell, periodic, length, xf, u):
             xk = x[i, k] - lo[k]
             if periodic[k]:
                 xk -= length[k] * math.floor(xk / length[k])
-            ck = int(xk / cs[k])
-            if ck < 0:
-                ck = 0
-            elif ck >= ncell[k]:
-                ck = ncell[k] - 1
+            ck, u[i, k] = _axis_cell(xk, cs[k], ncell[k])
             coord[i, k] = ck
             c = c * ncell[k] + ck
             xf[i, k] = lo[k] + xk if periodic[k] else x[i, k]
-            u[i, k] = min(max(xk - ck * cs[k], 0.0), cs[k])
         cell[i] = c
     return cell, coord
 
 
 @nb.njit(cache=True)
 def _counting_sort(cell, ncells):
-    n = cell.size
+    order = np.empty(cell.size, np.int64)
     start = np.zeros(ncells + 1, np.int64)
-    for i in range(n):
-        start[cell[i] + 1] += 1
-    for c in range(ncells):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(n, np.int64)
-    for i in range(n):
-        c = cell[i]
-        order[fill[c]] = i
-        fill[c] += 1
+    _counting_sort_into(cell, start, order)
     return order, start
+
+
+@nb.njit(cache=True)
+def _counting_sort_into(cell, start, order):
+    """Stable counting sort by ``cell``: into ``order`` the particle of each slot, into
+    ``start`` (ncells + 1, zeroed by the caller) each cell's first slot. Allocates
+    nothing: each cell's start is advanced to the next cell's by the fill, then shifted
+    back."""
+    m = start.size - 1
+    for i in range(cell.size):
+        start[cell[i] + 1] += 1
+    for c in range(m):
+        start[c + 1] += start[c]
+    for i in range(cell.size):
+        c = cell[i]
+        order[start[c]] = i
+        start[c] += 1
+    for c in range(m, 0, -1):
+        start[c] = start[c - 1]
+    start[0] = 0
 
 
 #: cells per kernel radius in the neighbour search (cells of R / 2: see _fill_list)
@@ -419,7 +433,8 @@ class SortedCells:
     27. Sorted by an O(N) counting sort; :meth:`refresh` sorts moved particles anew
     into the same grid and arrays, so that an iteration allocates nothing (fresh
     arrays of this size cost page faults, and the kernel's compaction of huge pages,
-    on every rebuild: the packing's cell list at 50 um took 0.03-0.8 s a rebuild).
+    on every build: the packing's list at 50 um, 7.2 M particles, took 1.50 s built
+    and 0.145 s refreshed, benchmarks/packing_cells.py).
 
     ``xs`` ends in LANES slots at FAR, so that a scan may round a run up to a multiple
     of LANES, reading past the run's end (masked) without leaving the array: a run
@@ -483,27 +498,13 @@ def _sort_into(x, lo, cs, ncell, coord, u, cell, start, order, xs):
     for i in nb.prange(n):
         c = 0
         for k in range(3):
-            xk = x[i, k] - lo[k]
-            ck = min(max(int(math.floor(xk / cs[k])), 0), ncell[k] - 1)
+            ck, u[i, k] = _axis_cell(x[i, k] - lo[k], cs[k], ncell[k])
             coord[i, k] = ck
             c = c * ncell[k] + ck
-            u[i, k] = min(max(xk - ck * cs[k], 0.0), cs[k])
         cell[i] = c
-    m = start.size - 1
-    for c in nb.prange(m + 1):
+    for c in nb.prange(start.size):
         start[c] = 0
-    for i in range(n):
-        start[cell[i] + 1] += 1
-    for c in range(m):
-        start[c + 1] += start[c]
-    # stable fill, advancing each cell's start to the next cell's; then shifted back
-    for i in range(n):
-        c = cell[i]
-        order[start[c]] = i
-        start[c] += 1
-    for c in range(m, 0, -1):
-        start[c] = start[c - 1]
-    start[0] = 0
+    _counting_sort_into(cell, start, order)
     for s in nb.prange(n):
         j = order[s]
         for k in range(3):
