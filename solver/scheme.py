@@ -359,7 +359,7 @@ class Scheme:
             escaped = np.zeros(ps.n, np.bool_)
             if walls.any():
                 escaped_through_walls(ps.x, ps.kind, nrm, nl.nbr, nl.count, self.owned_rows(ps),
-                                      box.length, box.periodic, escaped)
+                                      self.radius, box.length, box.periodic, escaped)
         return Evaluation(nl, limits, gradc, gradv, escaped)
 
     def summation_density(self, ps: ParticleSet, nl: NeighbourList, count=None) -> None:

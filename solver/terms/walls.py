@@ -98,19 +98,28 @@ def make_wall_state(kernel_id: int, dim: int):
 
 
 @nb.njit(cache=True)
-def escaped_through_walls(x, kind, nrm, nbr, count, n_rows, length, periodic, out):
+def escaped_through_walls(x, kind, nrm, nbr, count, n_rows, radius, length, periodic, out):
     """out[a] = True for a fluid particle that has gone through a wall: no fluid neighbour
-    at all, and behind the face (terms above) of every wall neighbour with a normal. Such
-    a particle belongs to no continuum: its summation density falls with its support and
-    its pressure turns tensile (the tiny nozzle: a gas particle of the swirling stream,
-    through the cavity's 3-dx slip wall at 166 us, then 51 % below rho0). A lone fluid
-    particle in front of a wall (a free-surface splash) is kept."""
+    at all, and behind the wall as its wall neighbours see it, i.e. the kernel-weighted
+    mean of (x_a - x_w) . n_w over the wall neighbours with a normal (terms above) is
+    negative, with the Wendland C2 weight (1 - q)^4 (1 + 4q), q = r / radius (Wendland
+    1995). Such a particle belongs to no continuum: its summation density falls with its
+    support and its pressure turns tensile (the tiny nozzle: a gas particle of the swirling
+    stream, through the cavity's 3-dx slip wall at 166 us, then 51 % below rho0). A lone
+    fluid particle in front of a wall (a free-surface splash) is kept.
+
+    A weighted mean, not "behind every wall neighbour": the wall beside an outlet buffer
+    takes its normals from the nearest wall face, the wall patch's end edge, so they point
+    back at that edge, and a particle through the wall next to it stays in front of a few
+    of them (the tiny nozzle from the dithered start: 3 of 45, at r = 3.07 mm beyond the
+    3.05-mm shell, 0.1 mm below the outlet; the run then stopped at -51 % density)."""
     dim = x.shape[1]
     for i in range(n_rows):
         out[i] = False
         if kind[i] != 0:
             continue
         walls = 0
+        side = 0.0
         ok = True
         for jj in range(count[i]):
             j = nbr[i, jj]
@@ -128,8 +137,8 @@ def escaped_through_walls(x, kind, nrm, nbr, count, n_rows, length, periodic, ou
                     sd += d2 * nrm[j, 2]
                     nn += nrm[j, 2] * nrm[j, 2]
                 if nn > 0.0:
-                    walls += 1
-                    if sd >= 0.0:
-                        ok = False
-                        break
-        out[i] = ok and walls > 0
+                    q = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / radius
+                    if q < 1.0:
+                        walls += 1
+                        side += (1.0 - q) ** 4 * (1.0 + 4.0 * q) * sd
+        out[i] = ok and walls > 0 and side < 0.0

@@ -71,6 +71,40 @@ def test_fluid_that_went_through_a_wall_is_found_and_a_splash_is_not():
     box = Box.make([0.0, -1.0], [2.0, 2.0], [True, False])
     nl = build_neighbour_list(x, box, 3 * dx, 40)
     out = np.zeros(len(x), np.bool_)
-    escaped_through_walls(x, kind, nrm, nl.nbr, nl.count, len(x), box.length, box.periodic, out)
+    escaped_through_walls(x, kind, nrm, nl.nbr, nl.count, len(x), 3 * dx, box.length, box.periodic, out)
     assert out[-2] and not out[-1]
     assert out.sum() == 1
+
+
+
+def test_fluid_through_a_wall_beside_a_patch_end_is_found():
+    """2D: the wall patch ends at x = 1 (an outlet plane, buffers beyond it), while the
+    wall layers go on beside the buffers with normals towards the patch's end edge, as the
+    lattice's nearest wall face gives them. A fluid particle through the wall below the
+    edge is in front of some of those tilted normals; it is still found (the tiny nozzle's
+    cavity beside its outlet)."""
+    from solver.neighbours import Box, build_neighbour_list
+    from solver.terms.walls import escaped_through_walls
+    dx = 0.1
+    gx, gy = np.meshgrid(np.arange(20) * dx + 0.5 * dx, np.arange(-3, 5) * dx + 0.5 * dx,
+                         indexing="ij")
+    x = np.column_stack([gx.ravel(), gy.ravel()])
+    wall = x[:, 1] < 0
+    kind = np.where(wall, 1, np.where(x[:, 0] < 1.0, 0, 2)).astype(np.int8)
+    edge = np.array([1.0, 0.0])
+    to_edge = edge - x
+    nrm = np.where(x[:, [0]] < 1.0, np.array([0.0, 1.0]),
+                   to_edge / np.linalg.norm(to_edge, axis=1)[:, None])
+    nrm[~wall] = 0.0
+    lone = np.array([1.0, -0.35])  # below the wall at the edge, 0.4 from the nearest fluid
+    x = np.vstack([x, lone])
+    kind = np.append(kind, 0).astype(np.int8)
+    nrm = np.vstack([nrm, [0.0, 0.0]])
+    box = Box.make([0.0, -1.0], [2.0, 2.0], [False, False])
+    nl = build_neighbour_list(x, box, 3 * dx, 40)
+    near = nl.nbr[-1, :nl.count[-1]]
+    walls = near[kind[near] == 1]
+    assert np.any(((lone - x[walls]) * nrm[walls]).sum(axis=1) >= 0.0)  # some see it in front
+    out = np.zeros(len(x), np.bool_)
+    escaped_through_walls(x, kind, nrm, nl.nbr, nl.count, len(x), 3 * dx, box.length, box.periodic, out)
+    assert out[-1] and out.sum() == 1
