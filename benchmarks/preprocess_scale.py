@@ -13,9 +13,9 @@ EDT of the lattice box) ~ N; extra memory (support arrays, candidate faces) ~ dx
 peak = lattice memory + packing extra.
 
 The paper's dx itself fits this machine (2 cores, 24 GiB): `--dx 3.333e-5 --converge-dx
-3.333e-5 --converge-iter 300` measures it directly (19 min 49 s, 20.33 GiB peak, by
-distance: results/preprocess_paper_dx_20261225_refresh.json; with `--members dithered`
-184 iterations instead of 153, 22 min 55 s: results/..._20261225_refresh_dithered.json).
+3.333e-5 --converge-iter 300` measures it directly (22 min 55 s, 20.35 GiB peak, with the
+dithered members, the default: results/preprocess_paper_dx_20261225_refresh_dithered.json;
+`--members distance` 153 iterations instead of 184, 19 min 49 s: ..._20261225_refresh.json).
 Every run and the machine's speed that day are in docs/packing.md, "Scale".
 """
 
@@ -62,7 +62,7 @@ def paper_lattice(dx: float, work: Path, out: dict):
     return mesh, sv[sf], res
 
 
-def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = False) -> dict:
+def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = True) -> dict:
     from pipeline.geometry.packing import pack
     out = {"dx": dx, "pack_pull": pull, "pack_floor": floor, "pack_members": "dithered" if members else "distance"}
     mesh, shell, res = paper_lattice(dx, work, out)
@@ -132,7 +132,7 @@ def main():
     p.add_argument("--converge-iter", type=int, default=400)
     p.add_argument("--pull", type=float, default=0.1, help="the packing's pull (pack's ``pull``)")
     p.add_argument("--floor", type=float, default=1.0, help="the packing's floor (pack's ``floor``)")
-    p.add_argument("--members", choices=("distance", "dithered"), default="distance",
+    p.add_argument("--members", choices=("distance", "dithered"), default="dithered",
                    help="the packing's surface-layer members (pack's ``members``)")
     p.add_argument("--out", default="preprocess_scale.json")
     p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)

@@ -62,16 +62,17 @@ are in docs/packing.md.
   kind (and the phase, mass and density of its nearest new neighbour); only where
   both offsets are at dx/2 from every face ("clean": not in a wall thinner than dx
   nor in a corner).
-* **Members of the surface layer.** By default the members are the lattice points
-  within dx of a face. Those hold the slab's two layers per area only on average
-  over a moire: next to a face parallel to a (110) plane three planes or two lie in
-  the slab (2.12 or 1.41 layers per area) along the whole face, and with a lattice
+* **Members of the surface layer.** The simplest members are the lattice points
+  within dx of a face (``members=False``, ``airblast pack --members distance``).
+  Those hold the slab's two layers per area only on average over a moire: next to
+  a face parallel to a (110) plane three planes or two lie in the slab (2.12 or
+  1.41 layers per area) along the whole face, and with a lattice
   plane on a (100) face the planes at +-dx are in or out by round-off (3 or 1
   layers). The projection then stacks a fraction of a layer too many or too few at
   dx/2, which no relaxation spreads evenly while the layer is held there (a
   one-dimensional model of the layers with the quintic kernel at h = dx leaves kernel
-  sums off by 2.5e-2 for a (100) face 0.1 dx off the half-way position). With
-  ``members=True`` (``airblast pack --members dithered``), at walls at least
+  sums off by 2.5e-2 for a (100) face 0.1 dx off the half-way position). By default
+  (``members=True``, ``airblast pack --members dithered``), at walls at least
   THIN_WALL dx thick, the members are chosen like the sides: every mover whose
   lattice cube reaches into the slab (closer than SLAB_REACH dx) gets the fraction w
   of its cube inside it, and error diffusion of w in the same order makes it a
@@ -86,10 +87,10 @@ are in docs/packing.md.
   corner has other faces than its closest one, so phi is not its fluid fraction).
   At thinner walls the members stay the particles within dx: there a cube beyond one
   face's slab lies in the other's, and the free thin-wall layers (below) settle what
-  is left. Not the default: at the paper's dx they take 184 iterations instead of
-  153 (22 min 55 s for the whole command against 19 min 49 s) and meet the near-wall
-  targets there, but from their start the tiny nozzle's solve diverged at step 1497,
-  where the start by distance runs through (docs/packing.md, "Scale").
+  is left. At the paper's dx they take 184 iterations instead of 153 and meet the
+  near-wall targets there (kernel sums within 1e-2), which the members by distance
+  miss by 4.5x; the whole command took 22 min 55 s against 19 min 49 s by distance
+  (2026-12-25; docs/packing.md, "Scale").
 * **No escapes by construction.** A particle's step is capped at half its
   distance to the wall surface and the projection moves along the ray from the
   closest surface point up to the medial surface, so no particle can cross a
@@ -337,7 +338,7 @@ class _Problem:
     """The packing sub-problem: support particles near the walls, which of them move,
     which form the surface layer, and the wall-surface queries."""
 
-    def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel, dither=True, members=False,
+    def __init__(self, ps: ParticleSet, fluid: PatchedMesh, dx, h, R, band, kernel, dither=True, members=True,
                  seed=0):
         self.dx, self.h, self.R = dx, h, R
         # largest displacement of a mover from its lattice point, in dx: DISP_CAP, and
@@ -1008,7 +1009,7 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
          kernel: str = "quintic", band: float | None = None, alpha: float = 0.4, momentum: float = 0.92,
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, floor: float = 1.0,
          floor_thin: float = 0.5, pull_thin: float = 0.0,
-         stall: float = 0.02, window: int = 20, dither: bool = True, members: bool = False, perturb: float = 0.0,
+         stall: float = 0.02, window: int = 20, dither: bool = True, members: bool = True, perturb: float = 0.0,
          seed: int = 0,
          log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a

@@ -193,7 +193,7 @@ def lattice_stage(scene, fluid_stl, shell_stl, out_h5) -> dict:
 
 
 def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=1e-3, tol_released=5e-4,
-               stall=0.02, window=20, pull=0.1, floor=1.0, floor_thin=0.5, pull_thin=0.0, band_dx=None, dither=True, members=False,
+               stall=0.02, window=20, pull=0.1, floor=1.0, floor_thin=0.5, pull_thin=0.0, band_dx=None, dither=True, members=True,
                seed=0) -> dict:
     from .packing import pack
     from .preview import particles_png

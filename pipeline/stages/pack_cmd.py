@@ -34,11 +34,11 @@ def add_arguments(p):
     p.add_argument("--no-dither", dest="dither", action="store_false",
                    help="keep the lattice's sides of the surface layer (no error diffusion of the "
                         "fluid/wall count across the wall surface)")
-    p.add_argument("--members", choices=("distance", "dithered"), default="distance",
-                   help="surface-layer members: the lattice points within dx of the wall, or chosen by "
-                        "error diffusion of each cube's fraction in the slab within dx (walls >= 2.5 dx "
-                        "thick; better kernel sums, ~20 %% more packing iterations: see "
-                        "pipeline.geometry.packing)")
+    p.add_argument("--members", choices=("distance", "dithered"), default="dithered",
+                   help="surface-layer members: chosen by error diffusion of each cube's fraction in the "
+                        "slab within dx of the wall (walls >= 2.5 dx thick; the default), or the lattice "
+                        "points within dx (~20 %% fewer packing iterations, kernel sums up to 5x worse "
+                        "next to faces near a lattice plane: see pipeline.geometry.packing)")
     p.add_argument("--seed", type=int, default=0)
 
 

@@ -95,10 +95,16 @@ def test_lattice_file_roundtrip(lattice, tmp_path):
     assert back.extra["normal"].shape == (ps.n, 3)
 
 
+#: the packings below take the members by distance unless a test asks for the dithered
+#: ones (pack's default since 2026-12-25): the rules they measure were built and measured
+#: on those, and the dithered members' tests compare against them
+BY_DISTANCE = {"members": False}
+
+
 def _pack(pipe, shell, lattice, **kw):
     from pipeline.geometry.packing import pack
     (sv, sf), _, _ = shell
-    return pack(lattice.particles, pipe, sv[sf], dx=DX, h=DX, R=R, **kw)
+    return pack(lattice.particles, pipe, sv[sf], dx=DX, h=DX, R=R, **(BY_DISTANCE | kw))
 
 
 def _pack_variants(mesh, *variants):
@@ -106,7 +112,8 @@ def _pack_variants(mesh, *variants):
     from pipeline.geometry.packing import pack
     (sv, sf), _, _ = build_shell(mesh, R)
     lat = build_lattice(mesh, sv[sf], DX, R, PhaseSpec(0, [], [1.0]))
-    return [pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **kw)[1] for kw in variants]
+    return [pack(lat.particles, mesh, sv[sf], dx=DX, h=DX, R=R, max_iter=600, **(BY_DISTANCE | kw))[1]
+            for kw in variants]
 
 
 @pytest.fixture(scope="module")
