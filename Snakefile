@@ -75,8 +75,17 @@ rule pack:
            "--out {output[0]} > {log} 2>&1"
 
 
-rule solve:
+rule settle:
     input: scene=SCENE, particles=f"{R}/pack/packed.h5"
+    output: f"{R}/settle/settled.h5", f"{R}/settle/settled.json"
+    log: f"{R}/logs/settle.log"
+    benchmark: f"{R}/benchmarks/settle.tsv"
+    threads: workflow.cores
+    shell: "airblast settle {input.scene} --in {input.particles} --out {output[0]} > {log} 2>&1"
+
+
+rule solve:
+    input: scene=SCENE, particles=f"{R}/settle/settled.h5"
     output: f"{R}/run/solve.json"
     log: f"{R}/logs/solve.log"
     benchmark: f"{R}/benchmarks/solve.tsv"

@@ -4,11 +4,14 @@ stay below 1e-3 c). Writes JSON.
 
     python benchmarks/packing_quiescent.py config/tiny_nozzle.yaml \
         --lattice results/tiny_nozzle/lattice/particles.h5 \
-        --packed results/tiny_nozzle/pack/packed.h5 --steps 100 --out quiescent.json
+        --packed results/tiny_nozzle/pack/packed.h5 \
+        [--settled results/tiny_nozzle/settle/settled.h5] --steps 100 --out quiescent.json
 
 The scene is run as it is, except that every inlet's velocity is ~0 and surface
-tension is off (the liquid sheet's initial shape is not a capillary equilibrium), so
-any motion comes from the start's density (kernel-sum) noise and the wall aliasing.
+tension is off (the liquid sheet's initial shape is not a capillary equilibrium;
+pipeline.geometry.settling.quiescent_overrides), so any motion comes from the start's
+density (kernel-sum) noise and the wall aliasing. ``--settled`` adds the start of
+`airblast settle` (the packed start after a damped run of the solver).
 Reported per phase: max and RMS |u| of the fluid after ``steps`` steps, over that
 phase's speed of sound. ``--p-back P`` runs it at another background pressure (every
 phase's, and the outlets' pressure): the background pressure turns the packing's
@@ -26,29 +29,8 @@ from pathlib import Path
 import numpy as np
 
 
-#: inlet bulk velocity of the quiescent run: the scene refuses a zero flow rate; 3e-9 c
-U_REST = 1e-6
-
-
-def quiescent_overrides(scene_path: Path, particles: Path, p_back: float | None = None) -> dict:
-    """``p_back``: every phase's background pressure and the outlets' pressure set to it
-    (the scene's own when None)."""
-    from pipeline.scene import load_scene
-    scene = load_scene(scene_path)
-    bounds = [b.model_dump(exclude_none=True) for b in scene.boundaries]
-    for b in bounds:
-        if b["type"] == "inlet":
-            b["velocity"].update(U=U_REST, swirl=0.0)
-        elif b["type"] == "outlet" and p_back is not None:
-            b["pressure"] = p_back
-    over = {"boundaries": bounds, "physics": {"surface_tension": False},
-            "initial": {"fill": "file", "path": str(Path(particles).resolve())}}
-    if p_back is not None:
-        over["phases"] = [dict(ph.model_dump(exclude_none=True), p_back=p_back) for ph in scene.phases]
-    return over
-
-
 def one(scene_path: Path, particles: Path, steps: int, p_back: float | None = None) -> dict:
+    from pipeline.geometry.settling import quiescent_overrides
     from pipeline.scene import load_scene
     from pipeline.solve import solve
     from solver.io import read_snapshot
@@ -82,6 +64,7 @@ def main():
     p.add_argument("scene")
     p.add_argument("--lattice", required=True)
     p.add_argument("--packed", required=True)
+    p.add_argument("--settled", default=None, help="the packed start after `airblast settle`")
     p.add_argument("--steps", type=int, default=100)
     p.add_argument("--p-back", type=float, default=None,
                    help="background pressure of every phase and the outlets' pressure [Pa] (default: the scene's)")
@@ -91,9 +74,11 @@ def main():
            "p_back": a.p_back,
            "lattice": one(Path(a.scene), Path(a.lattice), a.steps, a.p_back),
            "packed": one(Path(a.scene), Path(a.packed), a.steps, a.p_back)}
+    if a.settled:
+        res["settled"] = one(Path(a.scene), Path(a.settled), a.steps, a.p_back)
     from solver.io import write_json_atomic
     write_json_atomic(a.out, res)
-    for k in ("lattice", "packed"):
+    for k in [k for k in ("lattice", "packed", "settled") if k in res]:
         print(k, {n: (round(v["u_max_over_c"], 6), round(v["u_rms_over_c"], 6)) for n, v in res[k]["phases"].items()})
 
 

@@ -18,6 +18,10 @@ def _load(root: Path, rel: str) -> dict:
     return json.loads((root / rel).read_text())
 
 
+def _fmt_ratios(d: dict) -> str:
+    return ", ".join(f"{k} {v:.3g}" for k, v in d.items())
+
+
 def _finite_nonzero(path: Path) -> tuple[bool, str]:
     vals = []
     with h5py.File(path, "r") as h5:
@@ -65,6 +69,16 @@ def checks(root) -> dict[str, tuple[bool, str]]:
         esc = p["after"]["escaped"]
         return esc["fluid"] == 0 and esc["wall"] == 0, f"escaped {esc}, {p['iterations']} iterations"
 
+    def settle():
+        st = _load(root, "settle/settled.json")
+        if not st["steps"]:
+            return True, "no settling (geometry.settle_steps: 0), the packed start as it is"
+        first, last = st["history"][0], st["history"][-1]
+        fell = {n: last[n]["a_rms_h_over_c2"] / first[n]["a_rms_h_over_c2"] for n in last if n != "step"}
+        ok = all(r < 1.0 for r in fell.values())
+        return ok, (f"{st['steps']} damped steps; |a| RMS last / first {_fmt_ratios(fell)} (< 1), "
+                    f"{st['changed_kind']} fluid particles into an outlet buffer")
+
     def solve():
         s = _load(root, "run/solve.json")
         t_end = yaml.safe_load((root / "run/scene.yaml").read_text())["time"]["t_end"]
@@ -104,7 +118,7 @@ def checks(root) -> dict[str, tuple[bool, str]]:
         return n >= 8, f"{n} figures"
 
     for name, fn in (("geometry", geometry), ("repair", repair), ("offset", offset), ("lattice", lattice),
-                     ("pack", pack), ("solve", solve), ("droplets", droplets), ("tree", tree),
+                     ("pack", pack), ("settle", settle), ("solve", solve), ("droplets", droplets), ("tree", tree),
                      ("spectra", spectra), ("ftle", ftle), ("report", report)):
         run(name, fn)
     for name in ("average", "spray", "momentum"):

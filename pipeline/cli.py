@@ -23,6 +23,7 @@ STAGES: dict[str, tuple[str, str]] = {
     "offset": ("pipeline.stages.offset_cmd", "wall shell of thickness R behind the wall patches (manifold3d)"),
     "lattice": ("pipeline.stages.lattice_cmd", "Cartesian lattice: fluid, wall, markers, buffers, phases"),
     "pack": ("pipeline.stages.pack_cmd", "pack near-wall particles in their volumes; quality report"),
+    "settle": ("pipeline.stages.settle_cmd", "damped solver run of a packed start at rest (Colagrossi 2012)"),
     "average": ("pipeline.stages.average_cmd", "Eulerian time mean/RMS on a plane and (r, z) crowns"),
     "droplets": ("pipeline.stages.droplets_cmd", "connected-component labelling of liquid droplets"),
     "tree": ("pipeline.stages.tree_cmd", "fragmentation tree, breakup activity (eq 10), q-spectrum"),

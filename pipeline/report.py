@@ -22,9 +22,9 @@ from solver.io import write_text_atomic
 
 #: figure files of the stages, in pipeline order (relative to results/<scene>/)
 FIGURES = ["geometry/geometry.png", "geometry/fluid.repaired.png", "offset/offset.png", "lattice/particles.png",
-           "pack/packed.png", "post/average.png", "post/droplets.png", "post/tree.png", "post/spray.png",
+           "pack/packed.png", "settle/settled.png", "post/average.png", "post/droplets.png", "post/tree.png", "post/spray.png",
            "post/momentum.png", "post/spectra.png", "post/ftle.png"]
-STAGES = ["geometry", "repair", "offset", "lattice", "pack", "solve", "average", "droplets", "tree",
+STAGES = ["geometry", "repair", "offset", "lattice", "pack", "settle", "solve", "average", "droplets", "tree",
           "spray", "momentum", "spectra", "ftle", "nondim"]
 
 
@@ -127,7 +127,8 @@ def collect(root: Path, scene_path: Path) -> dict:
            "geometry": _json(root / "geometry/geometry.json"),
            "repair": _json(root / "geometry/fluid.repaired.repair.json"),
            "offset": _json(root / "offset/offset.json"), "lattice": _json(root / "lattice/particles.json"),
-           "pack": _json(root / "pack/packed.json"), "solve": _json(root / "run/solve.json"),
+           "pack": _json(root / "pack/packed.json"), "settle": _json(root / "settle/settled.json"),
+           "solve": _json(root / "run/solve.json"),
            "times": stage_times(root), "validation": validation_table(root),
            "figures": [f for f in FIGURES if (root / f).exists()]}
     for name, fn in (("droplets", droplet_statistics), ("tree", tree_statistics), ("ftle", ftle_statistics),
@@ -177,6 +178,14 @@ def _tables(rep: dict) -> list[tuple[str, list[tuple[str, str]]]]:
         pre.append(("packing after", _fmt(rep["pack"]["after"])))
         if rep["pack"].get("sides"):
             pre.append(("packing: sides of the surface layer (dithered)", _fmt(rep["pack"]["sides"])))
+    st = rep.get("settle")
+    if st and st["steps"]:
+        last = st["history"][-1]
+        pre.append(("settling", f"{st['steps']} damped steps (velocity x {st['factor']} each), fluid moved "
+                                f"{st['displacement_dx']['max']:.3f} dx at most"))
+        pre.append(("settling: first / last |a| RMS h / c^2",
+                    ", ".join(f"{n} {st['history'][0][n]['a_rms_h_over_c2']:.2e} / {s_['a_rms_h_over_c2']:.2e}"
+                              for n, s_ in last.items() if n != "step")))
     if pre:
         t.append(("Preprocessing", pre))
     s = rep["solve"]

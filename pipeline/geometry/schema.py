@@ -167,6 +167,10 @@ class Geometry(_Strict):
     mesh_curvature: int = Field(20, ge=8, le=400, description="[chosen] STL edges per 2 pi of surface curvature")
     pack_iterations: int = Field(300, ge=0, le=100000, description="[chosen] most packing iterations of "
                                  "`airblast pack` (it stops earlier when converged); 0: no packing")
+    settle_steps: int = Field(0, ge=0, le=100000, description="[chosen] damped steps of `airblast settle` under "
+                              "the solver's own equations, inlets at rest (0: the packed start as it is)")
+    settle_factor: float = Field(0.98, gt=0.0, lt=1.0, description="fraction of the fluid's velocity kept after "
+                                 "each settling step (Colagrossi 2012's damping, beta = (1 - f) / dt)")
     wall_layers: float = Field(3.0, ge=1.0, le=6.0, description="wall shell thickness R in h (paper: R = 3h, the kernel support)")
 
     @model_validator(mode="after")

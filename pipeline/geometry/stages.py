@@ -1,11 +1,12 @@
 """The preprocessing stages as library functions from files to files (called by
-``pipeline/stages/{geometry,repair,offset,lattice,pack}_cmd.py`` and the tests).
+``pipeline/stages/{geometry,repair,offset,lattice,pack,settle}_cmd.py`` and the tests).
 
 geometry : scene -> DIR/fluid.step, fluid.msh, fluid.stl (+ .patches.json), liquid.stl, geometry.json, geometry.png
 repair   : STL -> repaired STL (+ sidecar), repair.json
 offset   : STL -> shell.stl, fluid_ext.stl, dilated.stl, offset.json, offset.png
 lattice  : fluid STL + shell STL -> particles.h5 (snapshot layout), lattice.json, lattice.png
 pack     : particles.h5 + STLs -> packed.h5, pack.json, pack.png
+settle   : packed.h5 -> settled.h5, settled.json, settled.png (damped run of the solver)
 Every file is written atomically (``solver.io``); each JSON is the stage's report
 and manifest (inputs, outputs with sha256, timings).
 """
@@ -216,5 +217,37 @@ def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=
                     pack_s=round(rep.wall_s, 3), pack_times_s={k: round(v, 3) for k, v in rep.times_s.items()},
                     sides=rep.sides, n_thin_wall_layer=rep.n_thin_wall_layer,
                     residual_history=rep.residual_history)
+    write_json_atomic(out.with_suffix(".json"), man)
+    return man
+
+
+def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98) -> dict:
+    """packed.h5 -> settled.h5 (the same file with the fluid's settled positions),
+    settled.json, settled.png (:mod:`pipeline.geometry.settling`)."""
+    import json
+
+    from ..scene import load_scene
+    from .preview import particles_png
+    from .settling import settle
+    t0 = time.perf_counter()
+    scene = load_scene(scene_path)
+    ps, attrs = read_snapshot(in_h5)
+    if steps > 0:
+        ids, x, rep = settle(scene_path, in_h5, steps=steps, factor=factor, log=print)
+        order = np.argsort(ps.id)
+        row = order[np.searchsorted(ps.id, ids, sorter=order)]
+        ps.x[row] = x
+        report = {"steps": rep.steps, "factor": rep.factor, "settle_s": round(rep.wall_s, 3),
+                  "displacement_dx": {"max": rep.displacement_dx[0], "rms": rep.displacement_dx[1]},
+                  "not_settled": rep.not_settled, "changed_kind": rep.changed_kind, "history": rep.history}
+    else:
+        report = {"steps": 0}
+    keep = {"patches": json.loads(attrs["patches"])} if "patches" in attrs else {}
+    write_snapshot(out_h5, ps, time=0.0, step=0, dx=scene.dx, extra_fields=tuple(ps.extra),
+                   scene_yaml=scene.to_yaml(), attrs=keep)
+    out = Path(out_h5)
+    particles_png(out.with_suffix(".png"), ps.x, ps.kind, ps.phase, ps.extra.get("group", ps.kind), scene.dx,
+                  title=f"{scene.name}: settled, {steps} damped steps")
+    man = _manifest([in_h5], [out_h5, out.with_suffix(".png")], t0, **report)
     write_json_atomic(out.with_suffix(".json"), man)
     return man

@@ -151,4 +151,4 @@ def test_nondim_of_the_paper_L2_scene_matches_table3():
 def test_check_fails_every_stage_of_an_empty_results_dir(tmp_path):
     from pipeline.check import checks
     res = checks(tmp_path)
-    assert len(res) == 14 and not any(ok for ok, _ in res.values())
+    assert len(res) == 15 and not any(ok for ok, _ in res.values())

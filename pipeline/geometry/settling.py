@@ -1,0 +1,153 @@
+"""Settling of a packed start under the solver's own equations (`airblast settle`).
+
+The packing (:mod:`pipeline.geometry.packing`) evens the kernel sums with its own
+gradient force. The solver sees more: the background pressure times the packing's
+zero-order residual sum_b V_b grad W_ab in eq 5a, and the walls' pressure extrapolated
+from the fluid (eq 27). From the packed start these drive a drift of about 1e-2 c in the
+first 100 steps of a run at rest (docs/packing.md, "Quiescent restart").
+
+This stage runs the scene's solver on the packed particles with every inlet at rest and
+surface tension off (:func:`quiescent_overrides`), and damps the fluid's velocity after
+each step, u <- f u: the relaxation of Colagrossi et al. (2012, CPC 183:1641, sec. 3),
+du/dt = -(p0 / rho0) sum_b V_b grad W_ab - beta u, here with the full momentum equation
+(eqs 4-5, walls, viscosity) and beta = (1 - f) / dt. The scheme's time stays 0, so
+ramped inlets and gravity stay at their start. Only the fluid's positions change; ids,
+kinds, masses and markers stay those of the packed file. Buffers of an outlet move with
+the fluid (the solver convects them), so they take their settled positions too; a
+particle gone by the end (an outlet buffer deleted, fluid excluded) keeps its packed one
+(the report counts them as ``not_settled``).
+
+Serial only for now: the loop below does not migrate particles between ranks.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: inlet bulk velocity at rest: the scene refuses a zero flow rate (3e-9 c)
+U_REST = 1e-6
+
+
+def quiescent_overrides(scene_path: Path, particles: Path, p_back: float | None = None) -> dict:
+    """Scene overrides of a run at rest from ``particles``: every inlet at U_REST without
+    swirl, surface tension off (a liquid sheet's start is no capillary equilibrium).
+    ``p_back``: every phase's background pressure and the outlets' pressure set to it
+    (the scene's own when None)."""
+    from ..scene import load_scene
+    scene = load_scene(scene_path)
+    bounds = [b.model_dump(exclude_none=True) for b in scene.boundaries]
+    for b in bounds:
+        if b["type"] == "inlet":
+            b["velocity"].update(U=U_REST, swirl=0.0)
+        elif b["type"] == "outlet" and p_back is not None:
+            b["pressure"] = p_back
+    over = {"boundaries": bounds, "physics": {"surface_tension": False},
+            "initial": {"fill": "file", "path": str(Path(particles).resolve())}}
+    if p_back is not None:
+        over["phases"] = [dict(ph.model_dump(exclude_none=True), p_back=p_back) for ph in scene.phases]
+    return over
+
+
+@dataclass
+class SettleReport:
+    steps: int
+    factor: float
+    wall_s: float
+    #: every ``every`` steps: per phase max and RMS of |u| / c, of |a| h / c^2 and of the
+    #: summation density's |rho / rho0 - 1| (the kernel-sum spread, walls included in the sums)
+    history: list = field(default_factory=list)
+    #: fluid displacement from the packed start, in dx (max, RMS)
+    displacement_dx: tuple = (0.0, 0.0)
+    #: particles of the start gone by the end (outlet buffers deleted, fluid excluded):
+    #: they keep their start position
+    not_settled: int = 0
+    #: fluid of the start that is no longer fluid (went into an outlet buffer)
+    changed_kind: int = 0
+
+
+class SettleDiverged(RuntimeError):
+    pass
+
+
+def _phase_stats(ps, scene, h: float) -> dict:
+    from solver.particles import Kind
+    out = {}
+    fluid = ps.kind == Kind.FLUID
+    for k, ph in enumerate(scene.phases):
+        sel = fluid & (ps.phase == k)
+        if not sel.any():
+            continue
+        u = np.linalg.norm(ps.v[sel], axis=1) / ph.c
+        a = np.linalg.norm(ps.extra["a"][sel], axis=1) * h / ph.c**2
+        d = np.abs(ps.rho[sel] / ph.rho0 - 1.0)
+        out[ph.name] = {"u_max_over_c": float(u.max()), "u_rms_over_c": float(np.sqrt((u**2).mean())),
+                        "a_max_h_over_c2": float(a.max()), "a_rms_h_over_c2": float(np.sqrt((a**2).mean())),
+                        "rho_dev_max": float(d.max()), "rho_dev_rms": float(np.sqrt((d**2).mean()))}
+    return out
+
+
+def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: int = 50,
+           log=None) -> tuple[np.ndarray, np.ndarray, SettleReport]:
+    """Damped run of ``steps`` steps from the packed file ``particles``; returns the ids of
+    the particles still there at the end, their positions and the report."""
+    from solver.parallel.domain import Domain
+    from solver.integrator import PredictorCorrector
+    from solver.particles import Kind
+    from solver.run import _health, _sort
+
+    from ..scene import load_scene
+    from ..solve import prepare, solver_config
+    scene_path = Path(scene_path)
+    scene = load_scene(scene_path, quiescent_overrides(scene_path, Path(particles)))
+    scene, ps, patches = prepare(scene, scene_path)
+    cfg = solver_config(scene, patches)
+    dom = Domain(cfg)
+    if dom.parallel:
+        raise RuntimeError("airblast settle runs on one rank (it does not migrate particles); "
+                           "run it without mpiexec")
+    t0 = time.perf_counter()
+    scheme = dom.make_scheme()
+    integ = PredictorCorrector(scheme)
+    fluid0 = ps.kind == Kind.FLUID
+    id0, x0 = ps.id[fluid0].copy(), ps.x[fluid0].copy()
+    id_all = ps.id.copy()
+    scheme.time = 0.0
+    _sort(ps, scheme)
+    ev = integ.start(ps)
+    dt, _ = scheme.dt(ev)
+    rep = SettleReport(steps=steps, factor=factor, wall_s=0.0)
+    rep.history.append({"step": 0, **_phase_stats(ps, scene, cfg.h)})
+    for k in range(1, steps + 1):
+        if k % cfg.sort_every == 0:
+            _sort(ps, scheme)
+        ev = integ.step(ps, dt)
+        bad = _health(ps, cfg.phases.rho0)
+        if bad is not None:
+            raise SettleDiverged(f"{particles}: settling step {k}: {bad}; lower --factor "
+                                 "or check the packed file (airblast pack's report)")
+        if k % every == 0 or k == steps:
+            rep.history.append({"step": k, **_phase_stats(ps, scene, cfg.h)})
+            if log is not None:
+                g = rep.history[-1]
+                log(f"step {k}: " + ", ".join(f"{n} |u| max {s['u_max_over_c']:.2e} c, |a| RMS "
+                                               f"{s['a_rms_h_over_c2']:.2e} c^2/h, |rho/rho0 - 1| max "
+                                               f"{s['rho_dev_max']:.2e}" for n, s in g.items() if n != "step"))
+        ps.v[ps.kind == Kind.FLUID] *= factor  # Colagrossi 2012's -beta u, beta = (1 - f) / dt
+        dt, _ = scheme.dt(ev)
+    # every particle that is still there takes its settled position (the outlet's buffers
+    # move with the fluid they were extrapolated from), whatever its kind now
+    known = np.isin(ps.id, id_all)
+    ids, x = ps.id[known], ps.x[known]
+    fluid = ps.kind[known] == Kind.FLUID
+    still = fluid & np.isin(ids, id0)
+    order = np.argsort(id0)
+    moved = np.linalg.norm(x[still] - x0[order[np.searchsorted(id0, ids[still], sorter=order)]], axis=1) / cfg.dx
+    rep.displacement_dx = (float(moved.max()), float(np.sqrt((moved**2).mean()))) if moved.size else (0.0, 0.0)
+    rep.not_settled = id_all.size - ids.size  # deleted (outlet buffers beyond R) or excluded
+    rep.changed_kind = int(id0.size - still.sum())
+    rep.wall_s = time.perf_counter() - t0
+    return ids, x, rep
