@@ -11,11 +11,12 @@ surface tension off (:func:`quiescent_overrides`), and damps the fluid's velocit
 each step, u <- f u: the relaxation of Colagrossi et al. (2012, CPC 183:1641, sec. 3),
 du/dt = -(p0 / rho0) sum_b V_b grad W_ab - beta u, here with the full momentum equation
 (eqs 4-5, walls, viscosity) and beta = (1 - f) / dt. The scheme's time stays 0, so
-ramped inlets and gravity stay at their start. Only the fluid's positions change; ids,
-kinds, masses and markers stay those of the packed file. Buffers of an outlet move with
-the fluid (the solver convects them), so they take their settled positions too; a
-particle gone by the end (an outlet buffer deleted, fluid excluded) keeps its packed one
-(the report counts them as ``not_settled``).
+ramped inlets and gravity stay at their start. The fluid and the outlet's buffers (which
+the solver convects with the fluid) take their settled positions; ids, kinds, masses,
+walls and markers stay those of the packed file, and a particle gone by the end (an
+outlet buffer deleted, fluid excluded) keeps its packed position (the report counts
+them as ``not_settled``). Without the buffers' moves a restart from the file is worse
+than the packed start (docs/packing.md, "Settling under the solver's equations").
 
 Serial only for now: the loop below does not migrate particles between ranks.
 """
