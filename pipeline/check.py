@@ -18,10 +18,6 @@ def _load(root: Path, rel: str) -> dict:
     return json.loads((root / rel).read_text())
 
 
-def _fmt_ratios(d: dict) -> str:
-    return ", ".join(f"{k} {v:.3g}" for k, v in d.items())
-
-
 def _finite_nonzero(path: Path) -> tuple[bool, str]:
     vals = []
     with h5py.File(path, "r") as h5:
@@ -76,7 +72,8 @@ def checks(root) -> dict[str, tuple[bool, str]]:
         first, last = st["history"][0], st["history"][-1]
         fell = {n: last[n]["a_rms_h_over_c2"] / first[n]["a_rms_h_over_c2"] for n in last if n != "step"}
         ok = all(r < 1.0 for r in fell.values())
-        return ok, (f"{st['steps']} damped steps; |a| RMS last / first {_fmt_ratios(fell)} (< 1), "
+        return ok, (f"{st['steps']} damped steps; |a| RMS last / first "
+                    f"{', '.join(f'{n} {r:.3g}' for n, r in fell.items())} (< 1), "
                     f"{st['changed_kind']} fluid particles into an outlet buffer")
 
     def solve():

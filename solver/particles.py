@@ -147,3 +147,10 @@ class ParticleSet:
     def total_momentum(self, kind: Kind = Kind.FLUID) -> np.ndarray:
         sel = self.kind == kind
         return (self.m[sel, None] * self.v[sel]).sum(axis=0)
+
+
+def match_by_id(ids0, ids1):
+    """Indices (i0, i1) with ids0[i0] == ids1[i1], ordered by id (ids are unique for the
+    life of a run, so the same particle in two sets of it)."""
+    _, i0, i1 = np.intersect1d(ids0, ids1, assume_unique=True, return_indices=True)
+    return i0, i1

@@ -97,7 +97,7 @@ def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: in
     the particles still there at the end, their positions and the report."""
     from solver.parallel.domain import Domain
     from solver.integrator import PredictorCorrector
-    from solver.particles import Kind
+    from solver.particles import Kind, match_by_id
     from solver.run import _health, _sort
 
     from ..scene import load_scene
@@ -113,9 +113,7 @@ def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: in
     t0 = time.perf_counter()
     scheme = dom.make_scheme()
     integ = PredictorCorrector(scheme)
-    fluid0 = ps.kind == Kind.FLUID
-    id0, x0 = ps.id[fluid0].copy(), ps.x[fluid0].copy()
-    id_all = ps.id.copy()
+    id0, kind0, x0 = ps.id.copy(), ps.kind.copy(), ps.x.copy()
     scheme.time = 0.0
     _sort(ps, scheme)
     ev = integ.start(ps)
@@ -141,14 +139,11 @@ def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: in
         dt, _ = scheme.dt(ev)
     # every particle that is still there takes its settled position (the outlet's buffers
     # move with the fluid they were extrapolated from), whatever its kind now
-    known = np.isin(ps.id, id_all)
-    ids, x = ps.id[known], ps.x[known]
-    fluid = ps.kind[known] == Kind.FLUID
-    still = fluid & np.isin(ids, id0)
-    order = np.argsort(id0)
-    moved = np.linalg.norm(x[still] - x0[order[np.searchsorted(id0, ids[still], sorter=order)]], axis=1) / cfg.dx
+    i0, i1 = match_by_id(id0, ps.id)
+    still = (kind0[i0] == Kind.FLUID) & (ps.kind[i1] == Kind.FLUID)
+    moved = np.linalg.norm(ps.x[i1[still]] - x0[i0[still]], axis=1) / cfg.dx
     rep.displacement_dx = (float(moved.max()), float(np.sqrt((moved**2).mean()))) if moved.size else (0.0, 0.0)
-    rep.not_settled = id_all.size - ids.size  # deleted (outlet buffers beyond R) or excluded
-    rep.changed_kind = int(id0.size - still.sum())
+    rep.not_settled = id0.size - i0.size  # deleted (outlet buffers beyond R) or excluded
+    rep.changed_kind = int(np.count_nonzero(kind0 == Kind.FLUID) - still.sum())
     rep.wall_s = time.perf_counter() - t0
-    return ids, x, rep
+    return ps.id[i1], ps.x[i1], rep

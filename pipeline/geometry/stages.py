@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from solver.io import read_snapshot, write_json_atomic, write_snapshot
+from solver.particles import match_by_id
 
 from .patches import PatchedMesh, read_patched_stl, write_patched_stl
 
@@ -234,9 +235,8 @@ def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98)
     ps, attrs = read_snapshot(in_h5)
     if steps > 0:
         ids, x, rep = settle(scene_path, in_h5, steps=steps, factor=factor, log=print)
-        order = np.argsort(ps.id)
-        row = order[np.searchsorted(ps.id, ids, sorter=order)]
-        ps.x[row] = x
+        rows, settled = match_by_id(ps.id, ids)
+        ps.x[rows] = x[settled]
         report = {"steps": rep.steps, "factor": rep.factor, "settle_s": round(rep.wall_s, 3),
                   "displacement_dx": {"max": rep.displacement_dx[0], "rms": rep.displacement_dx[1]},
                   "not_settled": rep.not_settled, "changed_kind": rep.changed_kind, "history": rep.history}

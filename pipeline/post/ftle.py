@@ -24,6 +24,7 @@ import numpy as np
 
 from solver.io import read_snapshot
 from solver.linalg import sym3_adjugate
+from solver.particles import match_by_id
 
 from .common import fluid_mask, h5_atomic, new_figure, savefig_atomic, snapshot_times
 from .droplets import _lookup, build_cells
@@ -139,12 +140,6 @@ def ftle_from_positions(X0: np.ndarray, X1: np.ndarray, dt: float, radius: float
     out = np.empty(n)
     out[order] = lam
     return out
-
-
-def match_by_id(ids0, ids1):
-    """Indices (i0, i1) with ids0[i0] == ids1[i1], ordered by id."""
-    _, i0, i1 = np.intersect1d(ids0, ids1, assume_unique=True, return_indices=True)
-    return i0, i1
 
 
 def plane_projection(x0, values, *, normal: int | None = None, offset: float = 0.0,
