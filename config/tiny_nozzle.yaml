@@ -85,7 +85,7 @@ geometry:
   mesh_size: 0.4 mm
   pack_iterations: 400    # [chosen default 300]: converges in ~200 (pinned, then released; residual stall)
   # [chosen] `airblast settle`: 1000 damped solver steps at rest, velocity x 0.99 each
-  # (docs/packing.md, "Settling"): the quiescent restart's gas RMS 2.5e-3 -> 6.8e-4 c
+  # (docs/packing.md, "Settling"): the quiescent restart's gas RMS 2.5e-3 -> 6.4e-4 c
   settle_steps: 1000
   settle_factor: 0.99
   nozzle:
