@@ -60,3 +60,19 @@ def pressure(rho: np.ndarray, phase: np.ndarray, table) -> np.ndarray:
     p = np.empty_like(rho)
     apply_eos(rho, phase, table.rho0, table.c, table.gamma, table.p_back, p)
     return p
+
+
+def internal_energy(rho: np.ndarray, rho0: float, c: float, gamma: float, p_back: float) -> np.ndarray:
+    """Specific internal energy of eq 7, e(rho) = int_rho0^rho p / rho'^2 drho', so that
+    sum_a m_a e(rho_a) is the potential of the pressure force (eq 5a to second order in
+    rho / rho0 - 1; Price 2012, JCP 231:759, sec. 3.2). With B = rho0 c^2 / gamma:
+
+        e = B / (rho0 (gamma - 1)) [(rho / rho0)^(gamma - 1) - 1] + (B - p_back) (1 / rho - 1 / rho0)
+
+    and, for gamma = 1, e = c^2 ln(rho / rho0) + (c^2 rho0 - p_back) (1 / rho - 1 / rho0)."""
+    rho = np.asarray(rho, dtype=np.float64)
+    B = rho0 * c * c / gamma
+    tail = (B - p_back) * (1.0 / rho - 1.0 / rho0)
+    if gamma == 1.0:
+        return c * c * np.log(rho / rho0) + tail
+    return B / (rho0 * (gamma - 1.0)) * ((rho / rho0) ** (gamma - 1.0) - 1.0) + tail

@@ -10,7 +10,7 @@ from solver.integrator import PredictorCorrector
 from solver.neighbours import Box
 from solver.particles import ParticleSet
 from solver.scheme import Scheme
-from solver.terms.eos import cole_pressure, effective_sound_speed
+from solver.terms.eos import cole_pressure, effective_sound_speed, internal_energy
 from solver.timestep import eq9_limits, time_step
 
 WATER = dict(name="w", rho0=1000.0, mu=1e-3, gamma=7.0, c=50.0, p_back=100.0, sigma=0.07)
@@ -52,6 +52,49 @@ def test_mass_and_momentum_conserved_exactly_in_periodic_box(rng, kw):
     assert ps.m.sum() == m0
     scale = np.abs(ps.m[:, None] * ps.v).sum()
     assert np.abs(ps.total_momentum() - p0).max() < 1e-12 * scale
+
+
+def test_internal_energy_is_the_eq7_work():
+    # de/drho = p / rho^2 (finite difference) and e(rho0) = 0, both EOS branches
+    for gamma, pb in ((7.0, 1e5), (1.0, 3e5)):
+        assert internal_energy(1000.0, 1000.0, 50.0, gamma, pb) == 0.0
+        e = 1e-3
+        de = (internal_energy(1020 + e, 1000, 50, gamma, pb) - internal_energy(1020 - e, 1000, 50, gamma, pb)) / (2 * e)
+        assert de == pytest.approx(cole_pressure(1020.0, 1000.0, 50.0, gamma, pb) / 1020.0**2, rel=1e-7)
+
+
+@pytest.mark.parametrize("gamma", [1.0, 7.0])
+def test_damped_run_lowers_the_energy_every_step(rng, gamma):
+    """The pressure force of eq 5a with the summation density (eq 3) is, to second order
+    in rho / rho0 - 1, the gradient of sum m e(rho) (eq 7), so with the velocity damped
+    (`airblast settle`'s u <- f u) and viscosity the total energy must fall at every step.
+    A wrong factor or sign between eq 3, 5a and 7 makes it rise (benchmarks/lattice_stability.py
+    rests on this). p_back = 0.2 rho0 c^2, as the tiny nozzle's gas."""
+    n, dim, rho0, c = 16, 2, 1000.0, 50.0
+    dx = 1.0 / n
+    g = (np.arange(n) + 0.5) * dx
+    x = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
+    x += rng.uniform(-0.2, 0.2, x.shape) * dx
+    ps = ParticleSet.create(x, rho0 * dx**dim, v=rng.normal(0, 0.02 * c, x.shape), rho=rho0)
+    ph = dict(name="f", rho0=rho0, mu=1e-3, gamma=gamma, c=c, p_back=0.2 * rho0 * c * c, sigma=0.0)
+    cfg = SolverConfig(dim=dim, dx=dx, h=dx, box=Box.make([0] * dim, [1] * dim, [True] * dim),
+                       phases=PhaseTable.from_rows([ph]), t_end=1.0, output_interval=1.0, gravity=None)
+    sch = Scheme(cfg)
+    integ = PredictorCorrector(sch)
+    ev = integ.start(ps)
+
+    def energy():
+        e = internal_energy(ps.rho, rho0, c, gamma, ph["p_back"])
+        return float((ps.m * e).sum() + 0.5 * (ps.m * (ps.v**2).sum(1)).sum())
+    es = [energy()]
+    kinetic0 = float(0.5 * (ps.m * (ps.v**2).sum(1)).sum())
+    for _ in range(100):
+        ev = integ.step(ps, sch.dt(ev)[0])
+        ps.v *= 0.98
+        es.append(energy())
+    assert np.diff(es).max() < 0.0
+    # more than the start's kinetic energy: the jittered lattice's potential energy is released
+    assert es[0] - es[-1] > 2.0 * kinetic0
 
 
 def test_shifting_keeps_mass_and_moves_particles_towards_uniformity(rng):
