@@ -18,6 +18,12 @@ outlet buffer deleted, fluid excluded) keeps its packed position (the report cou
 them as ``not_settled``). Without the buffers' moves a restart from the file is worse
 than the packed start (docs/packing.md, "Settling under the solver's equations").
 
+What it cannot remove: at the gas's background pressure the cubic lattice is a saddle of
+these dynamics (benchmarks/lattice_stability.py), so the lattice interior, once the
+packed band's waves reach it, slides off the lattice and keeps drifting (1.6e-3 c in a
+periodic box after 3000 damped steps, 4.5e-3 c in the tiny nozzle after 1000)
+(docs/packing.md, "Why the settling keeps a drift").
+
 Serial only for now: the loop below does not migrate particles between ranks.
 """
 
