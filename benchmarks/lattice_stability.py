@@ -16,7 +16,13 @@ of eq 5a differs from the gradient of sum m e(rho) only at second order in the d
 deviations, so under damping E must fall; if it falls below the lattice's, the lattice
 was not a minimum (a saddle) and the particles leave it however small the disturbance.
 
+``--free N`` then zeroes the velocity and runs N undamped steps: the quiescent restart of
+validation-data 3.5 (max / RMS |u| / c after 100 steps < 1e-3 c) from where the damping
+stopped.
+
     python benchmarks/lattice_stability.py --out benchmarks/results/lattice_stability_DATE.json
+    python benchmarks/lattice_stability.py --lattices cubic fcc --p-back 3e5 --jitter 0.1 \
+        --steps 1000 --free 100 --out ..._free_jitter0.1.json
 """
 
 from __future__ import annotations
@@ -50,7 +56,7 @@ def energy(ps, ph) -> float:
 
 
 def one(name: str, p_back: float, *, cells: int, jitter: float, factor: float, steps: int,
-        every: int, seed: int) -> dict:
+        every: int, seed: int, free: int = 0) -> dict:
     import yaml
 
     from pipeline.scene import load_scene
@@ -108,7 +114,17 @@ def one(name: str, p_back: float, *, cells: int, jitter: float, factor: float, s
             log(k)
         ps.v *= factor
         dt, _ = scheme.dt(ev)
-    return {"lattice": name, "p_back": p_back, "p_back_over_rho_c2": p_back / (ph.rho0 * ph.c**2),
+    out = {}
+    if free:  # the quiescent restart of validation-data 3.5 from where the damping stopped
+        ps.v[:] = 0.0
+        ev = integ.start(ps)
+        dt, _ = scheme.dt(ev)
+        for k in range(free):
+            ev = integ.step(ps, dt)
+            dt, _ = scheme.dt(ev)
+        u = np.linalg.norm(ps.v, axis=1) / ph.c
+        out["free"] = {"steps": free, "u_max": float(u.max()), "u_rms": float(np.sqrt((u**2).mean()))}
+    return {**out, "lattice": name, "p_back": p_back, "p_back_over_rho_c2": p_back / (ph.rho0 * ph.c**2),
             "n_particles": int(ps.n), "dt_c_over_h": dt * ph.c / cfg.h, "wall_s": time.perf_counter() - t0,
             "history": hist}
 
@@ -158,6 +174,8 @@ def main():
     p.add_argument("--steps", type=int, default=3000)
     p.add_argument("--every", type=int, default=50)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--free", type=int, default=0,
+                   help="then this many undamped steps from rest (max / RMS |u| / c logged)")
     p.add_argument("--out", default="lattice_stability.json")
     a = p.parse_args()
     runs = []
@@ -165,14 +183,15 @@ def main():
         cells = a.cells or max(1, round(16 / CELLS[name][1]))
         for pb in a.p_back:
             r = one(name, pb, cells=cells, jitter=a.jitter, factor=a.factor, steps=a.steps,
-                    every=a.every, seed=a.seed)
+                    every=a.every, seed=a.seed, free=a.free)
             last = r["history"][-1]
             print(f"{name:5s} p_back {pb:.1e}: disp max {last['disp_max']:.3f} dx, |a| max "
                   f"{last['a_max']:.2e}, |u| max {last['u_max']:.2e} c, E - E_lattice "
-                  f"{last['energy']:+.2e} m c^2 ({r['wall_s']:.0f} s)", flush=True)
+                  f"{last['energy']:+.2e} m c^2 ({r['wall_s']:.0f} s)"
+                  + (f"; {a.free} free steps: |u| max {r['free']['u_max']:.2e} c" if a.free else ""), flush=True)
             runs.append(r)
     from solver.io import write_json_atomic
-    res = {"jitter": a.jitter, "factor": a.factor, "steps": a.steps, "seed": a.seed, "runs": runs}
+    res = {"jitter": a.jitter, "factor": a.factor, "steps": a.steps, "seed": a.seed, "free": a.free, "runs": runs}
     write_json_atomic(a.out, res)
     plot(res, Path(a.out).with_suffix(".png"))
 
