@@ -11,12 +11,16 @@ surface tension off (:func:`quiescent_overrides`), and damps the fluid's velocit
 each step, u <- f u: the relaxation of Colagrossi et al. (2012, CPC 183:1641, sec. 3),
 du/dt = -(p0 / rho0) sum_b V_b grad W_ab - beta u, here with the full momentum equation
 (eqs 4-5, walls, viscosity) and beta = (1 - f) / dt. The scheme's time stays 0, so
-ramped inlets and gravity stay at their start. The fluid and the outlet's buffers (which
-the solver convects with the fluid) take their settled positions; ids, kinds, masses,
-walls and markers stay those of the packed file, and a particle gone by the end (an
-outlet buffer deleted, fluid excluded) keeps its packed position (the report counts
-them as ``not_settled``). Without the buffers' moves a restart from the file is worse
-than the packed start (docs/packing.md, "Settling under the solver's equations").
+ramped inlets and gravity stay at their start. The settled file is the run's end state in
+the packed file's layout: the fluid and the outlet's buffers (which the solver convects
+with the fluid) take their settled positions; fluid that went through an outlet is
+written as a buffer of that patch (its group and normal), and a particle gone by the end
+(an outlet buffer deleted beyond R, fluid excluded) is left out, its id never reused.
+Ids, masses, walls and markers stay those of the packed file. Without the buffers'
+moves a restart from the file is worse than the packed start (docs/packing.md,
+"Settling under the solver's equations"); putting the gone buffers back at their packed
+positions, where the fluid that went out now sits, made the tiny nozzle after 6000 steps
+(351 fluid particles out) start with |rho / rho0 - 1| = 0.56 beside its outlet.
 
 What it cannot remove: at the gas's background pressure the cubic lattice is a saddle of
 these dynamics (benchmarks/lattice_stability.py), so the lattice interior, once the
@@ -70,10 +74,22 @@ class SettleReport:
     #: fluid displacement from the packed start, in dx (max, RMS)
     displacement_dx: tuple = (0.0, 0.0)
     #: particles of the start gone by the end (outlet buffers deleted, fluid excluded):
-    #: they keep their start position
+    #: left out of the settled file
     not_settled: int = 0
-    #: fluid of the start that is no longer fluid (went into an outlet buffer)
+    #: fluid of the start that is no longer fluid (went into an outlet buffer): written as
+    #: that outlet's buffers
     changed_kind: int = 0
+
+
+@dataclass
+class SettledState:
+    """The particles of the start still there at the end: ids, positions, kinds and
+    patch groups (an outlet's group for fluid that became its buffer)."""
+
+    id: np.ndarray
+    x: np.ndarray
+    kind: np.ndarray
+    group: np.ndarray
 
 
 class SettleDiverged(RuntimeError):
@@ -98,9 +114,9 @@ def _phase_stats(ps, scene, h: float) -> dict:
 
 
 def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: int = 50,
-           log=None) -> tuple[np.ndarray, np.ndarray, SettleReport]:
-    """Damped run of ``steps`` steps from the packed file ``particles``; returns the ids of
-    the particles still there at the end, their positions and the report."""
+           log=None) -> tuple[SettledState, SettleReport]:
+    """Damped run of ``steps`` steps from the packed file ``particles``; returns the end
+    state of the particles of the start still there and the report."""
     from solver.parallel.domain import Domain
     from solver.integrator import PredictorCorrector
     from solver.particles import Kind, match_by_id
@@ -143,13 +159,21 @@ def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: in
                                                f"{s['rho_dev_max']:.2e}" for n, s in g.items() if n != "step"))
         ps.v[ps.kind == Kind.FLUID] *= factor  # Colagrossi 2012's -beta u, beta = (1 - f) / dt
         dt, _ = scheme.dt(ev)
-    # every particle that is still there takes its settled position (the outlet's buffers
-    # move with the fluid they were extrapolated from), whatever its kind now
+    # every particle of the start still there takes its settled position (the outlet's
+    # buffers move with the fluid they were extrapolated from) and its kind now; particles
+    # the run made (an inlet's recycled buffers: none at rest) are not in the packed file
     i0, i1 = match_by_id(id0, ps.id)
+    group = ps.extra["group"][i1].copy()
+    out = (kind0[i0] == Kind.FLUID) & (ps.kind[i1] == Kind.BUFFER)
+    if out.any():  # the solver's patch index -> the file's group, by the patch's markers
+        patch = ps.extra["patch"]
+        of_patch = {int(ip): int(ps.extra["group"][np.flatnonzero((ps.kind == Kind.MARKER) & (patch == ip))[0]])
+                    for ip in np.unique(patch[i1[out]])}
+        group[out] = [of_patch[int(ip)] for ip in patch[i1[out]]]
     still = (kind0[i0] == Kind.FLUID) & (ps.kind[i1] == Kind.FLUID)
     moved = np.linalg.norm(ps.x[i1[still]] - x0[i0[still]], axis=1) / cfg.dx
     rep.displacement_dx = (float(moved.max()), float(np.sqrt((moved**2).mean()))) if moved.size else (0.0, 0.0)
     rep.not_settled = id0.size - i0.size  # deleted (outlet buffers beyond R) or excluded
-    rep.changed_kind = int(np.count_nonzero(kind0 == Kind.FLUID) - still.sum())
+    rep.changed_kind = int(out.sum())
     rep.wall_s = time.perf_counter() - t0
-    return ps.id[i1], ps.x[i1], rep
+    return SettledState(ps.id[i1], ps.x[i1], ps.kind[i1].copy(), group), rep

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from solver.io import read_snapshot, write_json_atomic, write_snapshot
-from solver.particles import match_by_id
+from solver.particles import Kind, match_by_id
 
 from .patches import PatchedMesh, read_patched_stl, write_patched_stl
 
@@ -222,9 +222,27 @@ def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=
     return man
 
 
+def settled_particles(ps, end):
+    """The packed particles ``ps`` in the settling's end state ``end`` (a
+    :class:`~pipeline.geometry.settling.SettledState`): those gone left out, the others
+    at their settled positions, and fluid that became an outlet's buffer given that
+    patch's group and the normal of its buffers in ``ps`` (into the domain)."""
+    rows, at = match_by_id(ps.id, end.id)
+    ps = ps.take(rows)  # in id order, as end's ``at``
+    became = np.flatnonzero((ps.kind == Kind.FLUID) & (end.kind[at] == Kind.BUFFER))
+    ps.x[:] = end.x[at]
+    ps.kind[:] = end.kind[at]
+    ps.extra["group"][:] = end.group[at]
+    for g in np.unique(ps.extra["group"][became]):
+        mine = became[ps.extra["group"][became] == g]
+        template = np.setdiff1d(np.flatnonzero((ps.kind == Kind.BUFFER) & (ps.extra["group"] == g)), mine)
+        ps.extra["normal"][mine] = ps.extra["normal"][template[0]]
+    return ps
+
+
 def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98) -> dict:
-    """packed.h5 -> settled.h5 (the same file with the fluid's settled positions),
-    settled.json, settled.png (:mod:`pipeline.geometry.settling`)."""
+    """packed.h5 -> settled.h5 (the packed file in the settling's end state:
+    :func:`settled_particles`), settled.json, settled.png (:mod:`pipeline.geometry.settling`)."""
     import json
 
     from ..scene import load_scene
@@ -234,9 +252,8 @@ def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98)
     scene = load_scene(scene_path)
     ps, attrs = read_snapshot(in_h5)
     if steps > 0:
-        ids, x, rep = settle(scene_path, in_h5, steps=steps, factor=factor, log=print)
-        rows, settled = match_by_id(ps.id, ids)
-        ps.x[rows] = x[settled]
+        end, rep = settle(scene_path, in_h5, steps=steps, factor=factor, log=print)
+        ps = settled_particles(ps, end)
         report = {"steps": rep.steps, "factor": rep.factor, "settle_s": round(rep.wall_s, 3),
                   "displacement_dx": {"max": rep.displacement_dx[0], "rms": rep.displacement_dx[1]},
                   "not_settled": rep.not_settled, "changed_kind": rep.changed_kind, "history": rep.history}

@@ -32,5 +32,5 @@ def run(args) -> int:
         d = man["displacement_dx"]
         print(f"{steps} damped steps in {man['settle_s']:.1f} s; fluid moved {d['max']:.3f} dx at most "
               f"({d['rms']:.3f} RMS); {man['changed_kind']} fluid particles went into an outlet buffer, "
-              f"{man['not_settled']} particles gone (deleted buffers, excluded fluid) keep their packed position")
+              f"{man['not_settled']} particles gone (deleted buffers, excluded fluid) left out")
     return 0

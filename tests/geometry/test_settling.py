@@ -78,3 +78,27 @@ def test_no_settling_copies_the_start(disturbed, tmp_path):
     a, _ = read_snapshot(start)
     b, _ = read_snapshot(tmp_path / "copy.h5")
     assert man["steps"] == 0 and np.array_equal(a.x, b.x) and np.array_equal(a.id, b.id)
+
+
+def test_settled_file_is_the_end_state():
+    """Fluid that went through an outlet is written as that outlet's buffer, and a buffer
+    deleted beyond R is left out instead of put back where the outflow now sits."""
+    from pipeline.geometry.settling import SettledState
+    from pipeline.geometry.stages import settled_particles
+    F, B, M = Kind.FLUID, Kind.BUFFER, Kind.MARKER
+    x = np.arange(18, dtype=float).reshape(6, 3) * DX
+    ps = box_lattice(parse_scene(_scene({"fill": "box"}))).take(np.arange(6))
+    ps.x[:] = x
+    ps.kind[:] = [F, F, F, B, B, M]
+    ps.extra["group"] = np.array([0, 0, 0, 5, 5, 5], np.int32)
+    ps.extra["normal"] = np.array([[0, 0, 0]] * 3 + [[0, 0, -1.0]] * 3)
+    ids = ps.id.copy()
+    keep = [0, 1, 2, 3, 5]  # the buffer ids[4] was deleted
+    end = SettledState(id=ids[keep][::-1], x=(x[keep] + 0.5 * DX)[::-1],
+                       kind=np.array([F, F, B, B, M], np.int8)[::-1], group=np.array([0, 0, 5, 5, 5])[::-1])
+    out = settled_particles(ps, end)
+    assert list(out.id) == list(ids[keep]) and out.next_id == ps.next_id
+    assert np.array_equal(out.x, x[keep] + 0.5 * DX)
+    assert list(out.kind) == [F, F, B, B, M]
+    assert out.extra["group"][2] == 5 and np.array_equal(out.extra["normal"][2], [0, 0, -1.0])
+    assert np.array_equal(out.extra["normal"][:2], np.zeros((2, 3)))
