@@ -28,7 +28,6 @@ stopped.
 from __future__ import annotations
 
 import argparse
-import tempfile
 import time
 from pathlib import Path
 
@@ -57,24 +56,18 @@ def energy(ps, ph) -> float:
 
 def one(name: str, p_back: float, *, cells: int, jitter: float, factor: float, steps: int,
         every: int, seed: int, free: int = 0) -> dict:
-    import yaml
-
-    from pipeline.scene import load_scene
+    from pipeline.scene import parse_scene
     from pipeline.solve import solver_config
     from solver.integrator import PredictorCorrector
     from solver.parallel.domain import Domain
     from solver.particles import ParticleSet
     from solver.run import _sort
     x_lat, L = lattice(name, cells)
-    sc = {"name": f"lattice-{name}", "dim": 3, "dx": DX, "h_over_dx": 1.0,
-          "domain": {"lo": [0.0] * 3, "hi": [L] * 3, "periodic": [True] * 3},
-          "phases": [{"name": "gas", "preset": "paper_gas", "p_back": p_back}],
-          "physics": {"viscosity": True, "density": "summation"},
-          "time": {"t_end": 1.0, "output_interval": 0.5}}
-    with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "scene.yaml"
-        path.write_text(yaml.safe_dump(sc))
-        scene = load_scene(path)
+    scene = parse_scene({"name": f"lattice-{name}", "dim": 3, "dx": DX, "h_over_dx": 1.0,
+                         "domain": {"lo": [0.0] * 3, "hi": [L] * 3, "periodic": [True] * 3},
+                         "phases": [{"name": "gas", "preset": "paper_gas", "p_back": p_back}],
+                         "physics": {"viscosity": True, "density": "summation"},
+                         "time": {"t_end": 1.0, "output_interval": 0.5}})
     cfg = solver_config(scene)
     ph = scene.phases[0]
     ps = ParticleSet.create(x_lat, 1.0, rho=ph.rho0)

@@ -30,14 +30,16 @@ def test_cole_eos_values():
     assert dpdr == pytest.approx(effective_sound_speed(1100.0, 1000.0, 50.0, 7.0) ** 2, rel=1e-6)
 
 
-def _random_periodic(rng, dim=2, n_side=12, **kw):
+def _random_periodic(rng, dim=2, n_side=12, phase=WATER, v_std=0.5, **kw):
+    """A lattice in the periodic unit box moved by up to 0.2 dx, velocities N(0, v_std)."""
     dx = 1.0 / n_side
     g = (np.arange(n_side) + 0.5) * dx
     x = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
     x += rng.uniform(-0.2, 0.2, x.shape) * dx
-    ps = ParticleSet.create(x, 1000.0 * dx**dim, v=rng.normal(0, 0.5, x.shape), rho=1000.0)
+    rho0 = phase["rho0"]
+    ps = ParticleSet.create(x, rho0 * dx**dim, v=rng.normal(0, v_std, x.shape), rho=rho0)
     cfg = SolverConfig(dim=dim, dx=dx, h=dx, box=Box.make([0] * dim, [1] * dim, [True] * dim),
-                       phases=PhaseTable.from_rows([WATER]), t_end=1.0, output_interval=1.0, **kw)
+                       phases=PhaseTable.from_rows([phase]), t_end=1.0, output_interval=1.0, **kw)
     return ps, cfg
 
 
@@ -70,15 +72,9 @@ def test_damped_run_lowers_the_energy_every_step(rng, gamma):
     (`airblast settle`'s u <- f u) and viscosity the total energy must fall at every step.
     A wrong factor or sign between eq 3, 5a and 7 makes it rise (benchmarks/lattice_stability.py
     rests on this). p_back = 0.2 rho0 c^2, as the tiny nozzle's gas."""
-    n, dim, rho0, c = 16, 2, 1000.0, 50.0
-    dx = 1.0 / n
-    g = (np.arange(n) + 0.5) * dx
-    x = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
-    x += rng.uniform(-0.2, 0.2, x.shape) * dx
-    ps = ParticleSet.create(x, rho0 * dx**dim, v=rng.normal(0, 0.02 * c, x.shape), rho=rho0)
+    rho0, c = 1000.0, 50.0
     ph = dict(name="f", rho0=rho0, mu=1e-3, gamma=gamma, c=c, p_back=0.2 * rho0 * c * c, sigma=0.0)
-    cfg = SolverConfig(dim=dim, dx=dx, h=dx, box=Box.make([0] * dim, [1] * dim, [True] * dim),
-                       phases=PhaseTable.from_rows([ph]), t_end=1.0, output_interval=1.0, gravity=None)
+    ps, cfg = _random_periodic(rng, n_side=16, phase=ph, v_std=0.02 * c, gravity=None)
     sch = Scheme(cfg)
     integ = PredictorCorrector(sch)
     ev = integ.start(ps)
