@@ -28,6 +28,11 @@ RANKS = int(config.get("ranks", 1))
 POST = ["average", "droplets", "tree", "spray", "momentum", "spectra", "ftle"]
 
 
+def launcher(wildcards, resources):
+    """The MPI launch prefix of the decomposed stages (settle, solve); none on one rank."""
+    return f"{resources.mpi} -n {resources.tasks} " if resources.tasks > 1 else ""
+
+
 rule all:
     input: f"{R}/report/report.html"
 
@@ -81,7 +86,10 @@ rule settle:
     log: f"{R}/logs/settle.log"
     benchmark: f"{R}/benchmarks/settle.tsv"
     threads: workflow.cores
-    shell: "airblast settle {input.scene} --in {input.particles} --out {output[0]} > {log} 2>&1"
+    # decomposed over the ranks as the solve (below)
+    resources: mpi=config.get("mpi", "mpiexec"), tasks=RANKS
+    params: launch=launcher
+    shell: "{params.launch}airblast settle {input.scene} --in {input.particles} --out {output[0]} > {log} 2>&1"
 
 
 rule solve:
@@ -93,7 +101,7 @@ rule solve:
     # the SLURM executor plugin's convention (docs/mpi.md): launcher and task count
     # (--set-resources solve:mpi=srun on a cluster)
     resources: mpi=config.get("mpi", "mpiexec"), tasks=RANKS
-    params: launch=lambda wildcards, resources: f"{resources.mpi} -n {resources.tasks} " if resources.tasks > 1 else ""
+    params: launch=launcher
     shell: "{params.launch}airblast solve {input.scene} --particles {input.particles} --out {R}/run --quiet > {log} 2>&1"
 
 

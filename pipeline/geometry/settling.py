@@ -28,7 +28,9 @@ packed band's waves reach it, slides off the lattice and keeps drifting (1.6e-3 
 periodic box after 3000 damped steps, 4.5e-3 c in the tiny nozzle after 1000)
 (docs/packing.md, "Why the settling keeps a drift").
 
-Serial only for now: the loop below does not migrate particles between ranks.
+Under ``mpiexec -n N`` the particles are decomposed over the ranks as in ``airblast solve``
+(solver.parallel: slabs, migration each step, rebalancing every ``sort_every`` steps); the
+history's figures are reduced over the ranks and rank 0 gathers the end state.
 """
 
 from __future__ import annotations
@@ -96,27 +98,31 @@ class SettleDiverged(RuntimeError):
     pass
 
 
-def _phase_stats(ps, scene, h: float) -> dict:
+def _phase_stats(ps, scene, h: float, comm) -> dict:
+    """Per phase max and RMS over all ranks' fluid of |u| / c, |a| h / c^2, |rho / rho0 - 1|."""
     from solver.particles import Kind
     out = {}
     fluid = ps.kind == Kind.FLUID
     for k, ph in enumerate(scene.phases):
         sel = fluid & (ps.phase == k)
-        if not sel.any():
+        q = (np.linalg.norm(ps.v[sel], axis=1) / ph.c, np.linalg.norm(ps.extra["a"][sel], axis=1) * h / ph.c**2,
+             np.abs(ps.rho[sel] / ph.rho0 - 1.0))
+        n = comm.allreduce(int(sel.sum()), "sum")
+        if not n:
             continue
-        u = np.linalg.norm(ps.v[sel], axis=1) / ph.c
-        a = np.linalg.norm(ps.extra["a"][sel], axis=1) * h / ph.c**2
-        d = np.abs(ps.rho[sel] / ph.rho0 - 1.0)
-        out[ph.name] = {"u_max_over_c": float(u.max()), "u_rms_over_c": float(np.sqrt((u**2).mean())),
-                        "a_max_h_over_c2": float(a.max()), "a_rms_h_over_c2": float(np.sqrt((a**2).mean())),
-                        "rho_dev_max": float(d.max()), "rho_dev_rms": float(np.sqrt((d**2).mean()))}
+        mx = comm.allreduce(np.array([v.max(initial=0.0) for v in q]), "max")
+        rms = np.sqrt(comm.allreduce(np.array([(v**2).sum() for v in q]), "sum") / n)
+        out[ph.name] = {"u_max_over_c": float(mx[0]), "u_rms_over_c": float(rms[0]),
+                        "a_max_h_over_c2": float(mx[1]), "a_rms_h_over_c2": float(rms[1]),
+                        "rho_dev_max": float(mx[2]), "rho_dev_rms": float(rms[2])}
     return out
 
 
 def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: int = 50,
-           log=None) -> tuple[SettledState, SettleReport]:
+           log=None) -> tuple[SettledState | None, SettleReport]:
     """Damped run of ``steps`` steps from the packed file ``particles``; returns the end
-    state of the particles of the start still there and the report."""
+    state of the particles of the start still there (None on ranks other than 0 under
+    mpiexec) and the report (on every rank)."""
     from solver.parallel.domain import Domain
     from solver.integrator import PredictorCorrector
     from solver.particles import Kind, match_by_id
@@ -129,36 +135,39 @@ def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: in
     scene, ps, patches = prepare(scene, scene_path)
     cfg = solver_config(scene, patches)
     dom = Domain(cfg)
-    if dom.parallel:
-        raise RuntimeError("airblast settle runs on one rank (it does not migrate particles); "
-                           "run it without mpiexec")
     t0 = time.perf_counter()
     scheme = dom.make_scheme()
     integ = PredictorCorrector(scheme)
     id0, kind0, x0 = ps.id.copy(), ps.kind.copy(), ps.x.copy()
+    ps = dom.distribute(ps, scheme)
     scheme.time = 0.0
     _sort(ps, scheme)
     ev = integ.start(ps)
     dt, _ = scheme.dt(ev)
     rep = SettleReport(steps=steps, factor=factor, wall_s=0.0)
-    rep.history.append({"step": 0, **_phase_stats(ps, scene, cfg.h)})
+    rep.history.append({"step": 0, **_phase_stats(ps, scene, cfg.h, dom.comm)})
     for k in range(1, steps + 1):
+        dom.migrate(ps, rebalance=k % cfg.sort_every == 0)
         if k % cfg.sort_every == 0:
             _sort(ps, scheme)
         ev = integ.step(ps, dt)
-        bad = _health(ps, cfg.phases.rho0)
+        bad = dom.first_message(_health(ps, cfg.phases.rho0))
         if bad is not None:
             raise SettleDiverged(f"{particles}: settling step {k}: {bad}; lower --factor "
                                  "or check the packed file (airblast pack's report)")
         if k % every == 0 or k == steps:
-            rep.history.append({"step": k, **_phase_stats(ps, scene, cfg.h)})
-            if log is not None:
+            rep.history.append({"step": k, **_phase_stats(ps, scene, cfg.h, dom.comm)})
+            if log is not None and dom.is_root:
                 g = rep.history[-1]
                 log(f"step {k}: " + ", ".join(f"{n} |u| max {s['u_max_over_c']:.2e} c, |a| RMS "
                                                f"{s['a_rms_h_over_c2']:.2e} c^2/h, |rho/rho0 - 1| max "
                                                f"{s['rho_dev_max']:.2e}" for n, s in g.items() if n != "step"))
         ps.v[ps.kind == Kind.FLUID] *= factor  # Colagrossi 2012's -beta u, beta = (1 - f) / dt
         dt, _ = scheme.dt(ev)
+    ps = dom.gather(ps)
+    rep.wall_s = time.perf_counter() - t0
+    if ps is None:
+        return None, rep
     # every particle of the start still there takes its settled position (the outlet's
     # buffers move with the fluid they were extrapolated from) and its kind now; particles
     # the run made (an inlet's recycled buffers: none at rest) are not in the packed file
@@ -175,5 +184,4 @@ def settle(scene_path, particles, *, steps: int, factor: float = 0.98, every: in
     rep.displacement_dx = (float(moved.max()), float(np.sqrt((moved**2).mean()))) if moved.size else (0.0, 0.0)
     rep.not_settled = id0.size - i0.size  # deleted (outlet buffers beyond R) or excluded
     rep.changed_kind = int(out.sum())
-    rep.wall_s = time.perf_counter() - t0
     return SettledState(ps.id[i1], ps.x[i1], ps.kind[i1].copy(), group), rep

@@ -240,9 +240,11 @@ def settled_particles(ps, end):
     return ps
 
 
-def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98) -> dict:
+def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98) -> dict | None:
     """packed.h5 -> settled.h5 (the packed file in the settling's end state:
-    :func:`settled_particles`), settled.json, settled.png (:mod:`pipeline.geometry.settling`)."""
+    :func:`settled_particles`), settled.json, settled.png (:mod:`pipeline.geometry.settling`).
+    Under mpiexec every rank runs its part and rank 0 writes the files and returns the
+    manifest; the other ranks return None."""
     import json
 
     from ..scene import load_scene
@@ -253,6 +255,8 @@ def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98)
     ps, attrs = read_snapshot(in_h5)
     if steps > 0:
         end, rep = settle(scene_path, in_h5, steps=steps, factor=factor, log=print)
+        if end is None:
+            return None
         ps = settled_particles(ps, end)
         report = {"steps": rep.steps, "factor": rep.factor, "settle_s": round(rep.wall_s, 3),
                   "displacement_dx": {"max": rep.displacement_dx[0], "rms": rep.displacement_dx[1]},

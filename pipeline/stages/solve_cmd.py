@@ -19,15 +19,11 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from solver.parallel.comm import default_threads_per_rank, launched_size, world
+    from solver.parallel.comm import share_cores, world
     from solver.run import SolverDiverged
 
     from ..solve import solve
-    if args.threads_per_rank is not None or launched_size() > 1:
-        import numba
-        # ranks x threads must not exceed the cores: each rank takes its share
-        numba.set_num_threads(min(numba.config.NUMBA_NUM_THREADS,
-                                  args.threads_per_rank or default_threads_per_rank()))
+    share_cores(args.threads_per_rank)
     from pathlib import Path
     over = None
     if args.particles:

@@ -46,6 +46,16 @@ def default_threads_per_rank() -> int:
     return max(1, cores // max(1, local))
 
 
+def share_cores(threads_per_rank: int | None = None) -> None:
+    """Numba threads of this rank: ``threads_per_rank`` or, under mpiexec, this node's
+    share (:func:`default_threads_per_rank`), so ranks x threads never exceeds the cores.
+    Serial without the argument: the global setting stays."""
+    if threads_per_rank is None and launched_size() <= 1:
+        return
+    import numba
+    numba.set_num_threads(min(numba.config.NUMBA_NUM_THREADS, threads_per_rank or default_threads_per_rank()))
+
+
 class SerialComm:
     """Size-1 stand-in for an MPI communicator (mpi4py lower-case API subset)."""
 

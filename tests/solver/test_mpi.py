@@ -17,9 +17,6 @@ masses must be equal exactly (no particle lost, duplicated or renumbered).
 """
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +31,6 @@ from solver.neighbours import Box, build_neighbour_list
 pytestmark = pytest.mark.mpi
 
 ROOT = Path(__file__).resolve().parents[2]
-MPIEXEC = Path(sys.executable).parent / "mpiexec"
 DRIVER = Path(__file__).with_name("mpi_driver.py")
 RTOL = 1e-10
 #: name -> (validation scene, edits for a small short run, steps)
@@ -60,15 +56,6 @@ def _merge(base: dict, upd: dict) -> dict:
     for k, v in upd.items():
         out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
     return out
-
-
-def mpirun(n: int, args: list[str], timeout: float = 600) -> subprocess.CompletedProcess:
-    assert MPIEXEC.exists(), f"{MPIEXEC} missing: `pip install -e .` installs the mpich wheel"
-    env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(ROOT))
-    r = subprocess.run([str(MPIEXEC), "-n", str(n), sys.executable, *args], cwd=ROOT, env=env,
-                       capture_output=True, text=True, timeout=timeout)
-    assert r.returncode == 0, f"mpiexec -n {n} failed:\n{r.stdout}\n{r.stderr}"
-    return r
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +110,7 @@ def tg_cli(d, scenes, out) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def two_ranks(work):
+def two_ranks(work, mpirun):
     """`mpiexec -n 2 airblast solve` for Taylor-Green; one 2-rank launch of the driver
     for the wall and open-boundary cases, the first half of open-channel (restart
     test) and the collective unit checks. (Every process JIT-compiles each scheme
@@ -178,7 +165,7 @@ def test_gathered_run_directory_has_the_serial_files(serial, two_ranks):
     assert np.all(np.diff(a.id) > 0)  # gathered output is sorted by id (docs/mpi.md)
 
 
-def test_cli_one_rank_is_the_serial_code_path(serial, work):
+def test_cli_one_rank_is_the_serial_code_path(serial, work, mpirun):
     """`mpiexec -n 1` does not initialise MPI and gives the serial result bit for bit."""
     d, scenes = work
     mpirun(1, tg_cli(d, scenes, "tg-1"))
@@ -186,7 +173,7 @@ def test_cli_one_rank_is_the_serial_code_path(serial, work):
 
 
 @pytest.mark.slow
-def test_four_ranks_oversubscribed_all_cases_and_restart_2_to_4(serial, two_ranks, work):
+def test_four_ranks_oversubscribed_all_cases_and_restart_2_to_4(serial, two_ranks, work, mpirun):
     """4 ranks on 2 cores: `mpiexec -n 4 airblast solve` for Taylor-Green, the driver
     for the others; then open-channel 30 steps on 2 ranks restarted on 4."""
     d, scenes = work
