@@ -121,7 +121,7 @@ are in docs/packing.md.
   change in the kernel sums.
 
 Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
-and mean) in the fluid interior (the fluid beyond R from the wall that the packing
+and mean, and where the max sits: its position and distance to the wall) in the fluid interior (the fluid beyond R from the wall that the packing
 can disturb: the movers there and the frozen fluid within 3h + dx of a mover's
 lattice point or within 3h of a particle that changed sides), in the fluid within
 R of the wall and in the first wall layer, each without the particles within R + 2
@@ -979,7 +979,10 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
     out = {}
     for name, sel in groups.items():
         if sel.any():
+            worst = np.flatnonzero(sel)[np.argmax(np.abs(dev[sel]))]
             out[name] = {"n": int(sel.sum()), "kernel_sum_dev_max": float(np.abs(dev[sel]).max()),
+                         # where the largest deviation sits: a position and its distance to the wall
+                         "kernel_sum_dev_max_at": x[idx[worst]].tolist(), "kernel_sum_dev_max_wall_dist_dx": float(di[worst] / dx),
                          "kernel_sum_dev_rms": float(np.sqrt((dev[sel] ** 2).mean())), "kernel_sum_dev_mean": float(dev[sel].mean()),
                          "residual_rms": float(np.sqrt((res[sel] ** 2).mean()))}
     # distance of the first layers to the CAD surface, relative to dx/2

@@ -149,6 +149,11 @@ def test_packing_removes_surface_alias_no_escape(packed):
     for g in ("interior", "near_wall_fluid", "first_wall_layer", "near_permeable"):
         assert a[g]["kernel_sum_dev_max"] < 1e-2, g
     assert a["near_wall_fluid"]["residual_rms"] < 1e-2
+    # where each group's largest deviation sits: in that group's distance range
+    assert a["interior"]["kernel_sum_dev_max_wall_dist_dx"] > R / DX
+    assert a["near_wall_fluid"]["kernel_sum_dev_max_wall_dist_dx"] <= R / DX
+    assert a["first_wall_layer"]["kernel_sum_dev_max_wall_dist_dx"] < 1.0
+    assert all(len(a[g]["kernel_sum_dev_max_at"]) == 3 for g in ("interior", "near_wall_fluid"))
 
 
 def test_packing_phases_end_by_their_rules(packed):
