@@ -951,6 +951,21 @@ def _container(lat: _LatticeIndex, wall: np.ndarray, radius: float) -> np.ndarra
     return lat.origin + (np.argwhere(near) + lat.lo - n) * lat.dx
 
 
+def _support_of(prob: _Problem, x, row: int, n_mov: int) -> dict:
+    """What lies in the kernel support of particle ``row``: neighbours, movers, jumped
+    particles, the movers' largest displacement from their lattice points (those that did
+    not jump) and the nearest neighbour's distance, in dx."""
+    r = np.linalg.norm(x - x[row], axis=1)
+    nb = np.flatnonzero((r < prob.kernel.support * prob.h) & (np.arange(len(x)) != row))
+    m = nb[nb < n_mov]
+    jumped = prob.jumped[m]
+    disp = np.linalg.norm(x[m] - prob.x0[m], axis=1)[~jumped] / prob.dx
+    return {"neighbours": int(len(nb)), "movers": int(len(m)), "jumped": int(jumped.sum()),
+            "mover_disp_max_dx": float(disp.max()) if disp.size else 0.0,
+            "nearest_dx": float(r[nb].min() / prob.dx) if nb.size else float("inf"),
+            "self_moved_dx": float(np.linalg.norm(x[row] - prob.x0[row]) / prob.dx)}
+
+
 def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
     """Quality figures (module docstring) at positions ``x``."""
     dx, h, R = prob.dx, prob.h, prob.R
@@ -979,10 +994,16 @@ def _metrics(prob: _Problem, x, gamma0, fluid_tri, shell_tri, mov) -> dict:
     out = {}
     for name, sel in groups.items():
         if sel.any():
-            worst = np.flatnonzero(sel)[np.argmax(np.abs(dev[sel]))]
-            out[name] = {"n": int(sel.sum()), "kernel_sum_dev_max": float(np.abs(dev[sel]).max()),
-                         # where the largest deviation sits: a position and its distance to the wall
+            a = np.abs(dev[sel])
+            worst = np.flatnonzero(sel)[np.argmax(a)]
+            out[name] = {"n": int(sel.sum()), "kernel_sum_dev_max": float(a.max()),
+                         # a tail (the 99.99th percentile near the max) or a few outliers
+                         "kernel_sum_dev_p9999": float(np.percentile(a, 99.99)),
+                         # where the largest deviation sits: a position, its distance to the wall
+                         # and what moved around it
                          "kernel_sum_dev_max_at": x[idx[worst]].tolist(), "kernel_sum_dev_max_wall_dist_dx": float(di[worst] / dx),
+                         "kernel_sum_dev_max_signed": float(dev[worst]),
+                         "kernel_sum_dev_max_support": _support_of(prob, x, int(idx[worst]), len(mov)),
                          "kernel_sum_dev_rms": float(np.sqrt((dev[sel] ** 2).mean())), "kernel_sum_dev_mean": float(dev[sel].mean()),
                          "residual_rms": float(np.sqrt((res[sel] ** 2).mean()))}
     # distance of the first layers to the CAD surface, relative to dx/2
