@@ -120,9 +120,10 @@ are in docs/packing.md.
   along the walls while the residual decays by 1-2 % per 20 iterations, with little
   change in the kernel sums.
 
-Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS
-and mean, and where the max sits: its position and distance to the wall) in the fluid interior (the fluid beyond R from the wall that the packing
-can disturb: the movers there and the frozen fluid within 3h + dx of a mover's
+Quality (before and after): kernel sum Gamma / Gamma_lattice - 1 (spread; max, RMS,
+mean and 99.99th percentile, and where the max sits: its position, distance to the wall
+and what is in its support) in the fluid interior (the fluid beyond R from the wall that
+the packing can disturb: the movers there and the frozen fluid within 3h + dx of a mover's
 lattice point or within 3h of a particle that changed sides), in the fluid within
 R of the wall and in the first wall layer, each without the particles within R + 2
 dx of a permeable patch, which form their own group (``near_permeable``: fluid and

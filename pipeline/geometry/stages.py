@@ -247,6 +247,8 @@ def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98)
     manifest; the other ranks return None."""
     import json
 
+    from solver.parallel.comm import world
+
     from ..scene import load_scene
     from .preview import particles_png
     from .settling import settle
@@ -261,6 +263,8 @@ def settle_stage(scene_path, in_h5, out_h5, *, steps: int, factor: float = 0.98)
         report = {"steps": rep.steps, "factor": rep.factor, "settle_s": round(rep.wall_s, 3),
                   "displacement_dx": {"max": rep.displacement_dx[0], "rms": rep.displacement_dx[1]},
                   "not_settled": rep.not_settled, "changed_kind": rep.changed_kind, "history": rep.history}
+    elif world().rank != 0:
+        return None  # rank 0 copies the start
     else:
         report = {"steps": 0}
     keep = {"patches": json.loads(attrs["patches"])} if "patches" in attrs else {}
