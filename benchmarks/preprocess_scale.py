@@ -62,15 +62,17 @@ def paper_lattice(dx: float, work: Path, out: dict):
     return mesh, sv[sf], res
 
 
-def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = True) -> dict:
+def one(dx: float, pack_iter: int, work: Path, pull: float = 0.1, floor: float = 1.0, members: bool = True,
+        kappa: float = 0.0) -> dict:
     from pipeline.geometry.packing import pack
-    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor, "pack_members": "dithered" if members else "distance"}
+    out = {"dx": dx, "pack_pull": pull, "pack_floor": floor, "pack_members": "dithered" if members else "distance",
+           "pack_kappa": kappa}
     mesh, shell, res = paper_lattice(dx, work, out)
     R = 3 * dx
     if pack_iter > 0:
         t = time.perf_counter()
         _, rep = pack(res.particles, mesh, shell, dx=dx, h=dx, R=R, max_iter=pack_iter, pull=pull, floor=floor,
-                      members=members)
+                      members=members, kappa=kappa)
         out["pack_s"] = time.perf_counter() - t
         out["pack_iterations"] = rep.iterations
         out["pack_n_moving"] = rep.n_moving
@@ -134,18 +136,20 @@ def main():
     p.add_argument("--floor", type=float, default=1.0, help="the packing's floor (pack's ``floor``)")
     p.add_argument("--members", choices=("distance", "dithered"), default="dithered",
                    help="the packing's surface-layer members (pack's ``members``)")
+    p.add_argument("--kappa", type=float, default=0.0, help="the packing's kernel-sum pressure (pack's ``kappa``)")
     p.add_argument("--out", default="preprocess_scale.json")
     p.add_argument("--one", type=float, default=None, help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.one is not None:
         with tempfile.TemporaryDirectory() as d:
-            print(json.dumps(one(a.one, a.pack_iter, Path(d), a.pull, a.floor, a.members == "dithered"), default=float))
+            print(json.dumps(one(a.one, a.pack_iter, Path(d), a.pull, a.floor, a.members == "dithered", a.kappa),
+                             default=float))
         return
     runs = []
     for dx in a.dx:
         iters = a.converge_iter if dx == a.converge_dx else a.pack_iter
         res = subprocess.run([sys.executable, __file__, "--one", str(dx), "--pack-iter", str(iters),
-                              "--pull", str(a.pull), "--floor", str(a.floor), "--members", a.members],
+                              "--pull", str(a.pull), "--floor", str(a.floor), "--members", a.members, "--kappa", str(a.kappa)],
                              capture_output=True, text=True, check=True)
         runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
         print(f"dx {dx:g}: {runs[-1]['counts']['total']} particles, lattice {runs[-1]['lattice_s']:.1f} s, "

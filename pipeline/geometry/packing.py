@@ -185,16 +185,19 @@ SUM_FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
 
 
 @functools.lru_cache(maxsize=None)
-def _sums_for(name: str, with_sum: bool):
+def _sums_for(name: str, with_sum: bool, weighted: bool = False):
     """Compiled gradient sum_j V grad_i W_ij of the particles ``rows`` (and the kernel
     sum Gamma_i = sum_j V W_ij, self included, where ``with_sum``: the metrics; the
     iterations need the gradient alone), walking the cell list (SortedCells): no
-    neighbour list is stored."""
+    neighbour list is stored. ``weighted``: each pair's term times 1 + kappa (e_i + e_j),
+    e of the rows in ``erow`` and of the slots in ``es`` (the pressure term of ``pack``'s
+    ``kappa``)."""
     KID = get_kernel(name).id  # by number: a closure holding a dispatcher is never cached
     SUM = with_sum
+    WEIGHTED = weighted
 
     @nb.njit(cache=True, parallel=True, fastmath=SUM_FASTMATH)
-    def sums(xs, start, coord, u, cs, ncell, reach, radius, x, rows, h, norm, vol, gam, grad):
+    def sums(xs, start, coord, u, cs, ncell, reach, radius, x, rows, h, norm, vol, gam, grad, kappa, erow, es):
         r2max = radius * radius
         tiny = 1e-12 * h
         nrun = (2 * reach + 1) ** 2
@@ -221,6 +224,8 @@ def _sums_for(name: str, with_sum: bool):
                         # branch-free: the kernel is 0 beyond its support, dW(0) = 0
                         m = 1.0 if t < t1 else 0.0
                         f = m * kernel_dw(KID, r, h, norm) / max(r, tiny)
+                        if WEIGHTED:
+                            f *= 1.0 + kappa * (erow[a] + es[t])
                         gx += f * d0
                         gy += f * d1
                         gz += f * d2
@@ -233,16 +238,25 @@ def _sums_for(name: str, with_sum: bool):
     return sums
 
 
-def _gradient_sums(kernel, x, rows, h, dx, with_sum=False, cells=None, out=None):
+def _gradient_sums(kernel, x, rows, h, dx, with_sum=False, cells=None, out=None, pressure=None):
     """(Gamma, sum_j V grad W) of the particles ``rows`` among all of ``x``, V = dx^3.
     ``cells``: the cell list of ``x`` (SortedCells), else built; ``out``: the arrays
-    (Gamma, grad) to fill."""
+    (Gamma, grad) to fill; ``pressure``: (kappa, e) with e of every particle of ``x``, for
+    sum_j V (1 + kappa (e_i + e_j)) grad W."""
     cells = SortedCells.build(x, kernel.support * h) if cells is None else cells
     rows = np.ascontiguousarray(rows, np.int64)
     gam, grad = (np.empty(len(rows)), np.empty((len(rows), 3))) if out is None else out
     g = cells.grid
-    _sums_for(kernel.name, with_sum)(cells.xs, cells.start, cells.coord, cells.u, g.cell_size, g.ncell,
-                                     cells.reach, cells.radius, x, rows, h, kernel.norm(3, h), dx**3, gam, grad)
+    if pressure is None:
+        kappa, erow, es = 0.0, np.empty(0), np.empty(0)
+    else:
+        kappa, e = pressure
+        erow = e[rows]
+        es = np.zeros(cells.xs.shape[1])       # the padded slots (masked) read 0
+        es[:len(x)] = e[cells.order]
+    _sums_for(kernel.name, with_sum, pressure is not None)(
+        cells.xs, cells.start, cells.coord, cells.u, g.cell_size, g.ncell, cells.reach, cells.radius, x, rows, h,
+        kernel.norm(3, h), dx**3, gam, grad, kappa, erow, es)
     return gam, grad
 
 
@@ -1035,11 +1049,19 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
          max_iter: int = 300, tol: float = 1e-3, tol_released: float = 5e-4, pull: float = 0.1, floor: float = 1.0,
          floor_thin: float = 0.5, pull_thin: float = 0.0,
          stall: float = 0.02, window: int = 20, dither: bool = True, members: bool = True, perturb: float = 0.0,
-         seed: int = 0,
+         seed: int = 0, kappa: float = 0.0,
          log=None) -> tuple[ParticleSet, PackReport]:
     """Pack the near-wall particles of ``ps`` (see the module docstring); returns a
     new ParticleSet (moved wall particles get their nearest wall patch and normal
-    again) and the report. Deterministic for a given ``seed``."""
+    again) and the report. Deterministic for a given ``seed``.
+
+    ``kappa`` > 0 (opt-in, not yet measured at the paper's dx): the force on a mover is
+    -sum_j V (1 + kappa (e_i + e_j)) grad W_ij with e = Gamma / Gamma_lattice - 1 of every
+    particle of its support, frozen ones included (a pressure from the kernel-sum
+    deviation beside the uniform background's), so that the frozen lattice's sums next to
+    the band are held too (docs/packing.md, "Scale": 2-5 lowers the pipe's maxima by up
+    to half; 10 and more is too stiff for the step). Each iteration then also sums Gamma
+    over the whole support."""
     t0 = time.perf_counter()
     kern = get_kernel(kernel)
     band = R + dx if band is None else band
@@ -1070,13 +1092,23 @@ def pack(ps: ParticleSet, fluid: PatchedMesh, shell_tri: np.ndarray, *, dx: floa
     xi = x[:prob.n_iter]
     cells = SortedCells.build(xi, kern.support * h)
     sums = (np.empty(len(mov)), np.empty((len(mov), 3)))
+    pressure = None
+    if kappa > 0.0:  # the kernel sums of every row of the support (see the docstring)
+        support_rows = np.arange(prob.n_iter)
+        support_sums = (np.empty(prob.n_iter), np.empty((prob.n_iter, 3)))
+        # the part of their sums from beyond the loop's cell list: frozen, so constant
+        beyond = (_gradient_sums(kern, x, support_rows, h, dx, with_sum=True)[0]
+                  - _gradient_sums(kern, xi, support_rows, h, dx, with_sum=True, cells=cells)[0])
     t_cells = t_sums = 0.0
     for it in range(1, max_iter + 1):
         ta = time.perf_counter()
         if it > 1:
             cells.refresh(xi)
         tb = time.perf_counter()
-        grad = _gradient_sums(kern, xi, mov, h, dx, cells=cells, out=sums)[1]
+        if kappa > 0.0:
+            gam_all = _gradient_sums(kern, xi, support_rows, h, dx, with_sum=True, cells=cells, out=support_sums)[0]
+            pressure = (kappa, (gam_all + beyond) / gamma0 - 1.0)
+        grad = _gradient_sums(kern, xi, mov, h, dx, cells=cells, out=sums, pressure=pressure)[1]
         t_cells, t_sums = t_cells + tb - ta, t_sums + time.perf_counter() - tb
         g2 = _advance(x, u, grad, d, momentum, alpha * h * h, STEP_CAP * dx, old)
         d = prob.bound(x, mov, x0)

@@ -196,7 +196,7 @@ def lattice_stage(scene, fluid_stl, shell_stl, out_h5) -> dict:
 
 def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=1e-3, tol_released=5e-4,
                stall=0.02, window=20, pull=0.1, floor=1.0, floor_thin=0.5, pull_thin=0.0, band_dx=None, dither=True, members=True,
-               seed=0) -> dict:
+               seed=0, kappa=0.0) -> dict:
     from .packing import pack
     from .preview import particles_png
     t0 = time.perf_counter()
@@ -206,7 +206,7 @@ def pack_stage(scene, in_h5, fluid_stl, shell_stl, out_h5, *, max_iter=300, tol=
                        kernel=scene.kernel, max_iter=max_iter, tol=tol, tol_released=tol_released,
                        stall=stall, window=window, pull=pull, floor=floor, floor_thin=floor_thin, pull_thin=pull_thin,
                        band=None if band_dx is None else band_dx * scene.dx, dither=dither, members=members, seed=seed,
-                       log=print)
+                       kappa=kappa, log=print)
     write_snapshot(out_h5, out_ps, time=0.0, step=0, dx=scene.dx, extra_fields=("group", "normal"),
                    scene_yaml=scene.to_yaml(), attrs={"patches": patch_table(mesh)})
     out = Path(out_h5)

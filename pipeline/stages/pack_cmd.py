@@ -39,6 +39,10 @@ def add_arguments(p):
                         "slab within dx of the wall (walls >= 2.5 dx thick; the default), or the lattice "
                         "points within dx (~20 %% fewer packing iterations, kernel sums up to 5x worse "
                         "next to faces near a lattice plane: see pipeline.geometry.packing)")
+    p.add_argument("--kappa", type=float, default=0.0,
+                   help="pressure from the kernel-sum deviation of every particle in a mover's support, "
+                        "frozen ones included, beside the uniform background (0: off, the default; 2-5 lowers "
+                        "the test pipe's maxima by up to half; not yet measured at the paper's dx)")
     p.add_argument("--seed", type=int, default=0)
 
 
@@ -51,7 +55,8 @@ def run(args) -> int:
     man = pack_stage(scene, args.input, args.fluid, args.shell, args.out,
                      max_iter=max_iter, tol=args.tol, tol_released=args.tol_released, stall=args.stall,
                      window=args.window, pull=args.pull, floor=args.floor, floor_thin=args.floor_thin, pull_thin=args.pull_thin, band_dx=args.band,
-                     dither=args.dither, members=args.members == "dithered", seed=args.seed)
+                     dither=args.dither, members=args.members == "dithered", seed=args.seed,
+                     kappa=args.kappa)
     esc = man["after"]["escaped"]
     print(f"{man['iterations']} iterations (converged: {man['converged']}), {man['n_moving']} moved; "
           f"escaped {esc}")

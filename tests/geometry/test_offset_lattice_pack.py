@@ -408,3 +408,19 @@ def test_packing_nozzle_coarse_no_escape(tmp_path):
         assert rep.after[layer]["surface_dist_minus_half_dx_rms_thick"] < 0.5 * b[layer]["surface_dist_minus_half_dx_rms"]
     out2, _ = pack(lat.particles, mesh, sv[sf], dx=dx, h=dx, R=3 * dx, max_iter=100)
     assert np.array_equal(out.x, out2.x)
+
+
+def test_packing_kernel_sum_pressure_holds_the_frozen_sums(pipe):
+    """kappa > 0 adds a pressure from the kernel-sum deviation of every particle in a
+    mover's support, frozen ones included (pack's docstring). On the pipe with the
+    default members (measured 2026-12-25, kappa 0 / 3, max): interior 3.55e-3 / 3.31e-3,
+    near-wall fluid 3.38e-3 / 1.66e-3, wall layer 2.96e-3 / 2.06e-3, and the interior RMS
+    7.5e-4 / 5.6e-4, in 191 / 173 iterations. It fails if the weight is not applied (the
+    two runs equal)."""
+    base, kap = _pack_variants(pipe, {"members": True}, {"members": True, "kappa": 3.0})
+    b, k = base.after, kap.after
+    assert k["escaped"] == {"fluid": 0, "wall": 0}
+    assert k["interior"]["kernel_sum_dev_max"] < b["interior"]["kernel_sum_dev_max"]
+    assert k["near_wall_fluid"]["kernel_sum_dev_max"] < 0.7 * b["near_wall_fluid"]["kernel_sum_dev_max"]
+    assert k["first_wall_layer"]["kernel_sum_dev_max"] < 0.9 * b["first_wall_layer"]["kernel_sum_dev_max"]
+    assert k["interior"]["kernel_sum_dev_rms"] < 0.85 * b["interior"]["kernel_sum_dev_rms"]

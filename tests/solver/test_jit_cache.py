@@ -16,7 +16,7 @@ from pipeline.geometry.packing import _sums_for
 fns = [make_force_pass("quintic", 2, "morris", True, True, True, True, "hu_adams"),
        make_summation_density(0, 3), make_renormalised_density_gradient(0, 2),
        make_wall_state(0, 3), make_colour_gradient(0, 2), make_curvature(0, 3),
-       _sums_for("quintic", False), _sums_for("quintic", True)]
+       _sums_for("quintic", False), _sums_for("quintic", True), _sums_for("quintic", False, True)]
 for f in fns:
     cells = f.py_func.__closure__ or ()
     print(hashlib.sha256(dumps(tuple(c.cell_contents for c in cells))).hexdigest())
@@ -30,7 +30,7 @@ def closure_keys():
 
 def test_pass_cache_keys_are_the_same_in_two_processes():
     first, second = closure_keys(), closure_keys()
-    assert len(first) == 8
+    assert len(first) == 9
     assert first == second
 
 
